@@ -16,7 +16,10 @@ if(DEMCAL_NATIVE)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(NLopt REQUIRED)
+find_package(NLopt_cxx NAMES NLopt PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx NO_DEFAULT_PATH QUIET)
+if(NOT TARGET NLopt::nlopt_cxx)
+  find_package(NLopt REQUIRED)
+endif()
 find_package(Ceres REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(Catch2 2 REQUIRED)
@@ -33,26 +36,25 @@ endif()
 configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/demcal/version.hpp @ONLY)
 
 # One library per layer; the dependency direction is dem <- experiments <- objectives <- optimizers.
+# A layer without sources yet is an interface library, so the chain links either way.
 function(demcal_library name dir)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cpp)
-  add_library(${name} STATIC ${srcs})
-  target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+  if(srcs)
+    add_library(${name} STATIC ${srcs})
+    target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+    target_link_libraries(${name} PUBLIC ${ARGN})
+  else()
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+    target_link_libraries(${name} INTERFACE ${ARGN})
+  endif()
 endfunction()
 
-demcal_library(demcal_dem dem)
-target_link_libraries(demcal_dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
-
-demcal_library(demcal_experiments experiments)
-target_link_libraries(demcal_experiments PUBLIC demcal_dem tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
-
-demcal_library(demcal_objectives objectives)
-target_link_libraries(demcal_objectives PUBLIC demcal_experiments)
-
-demcal_library(demcal_optimizers optimizers)
-target_link_libraries(demcal_optimizers PUBLIC demcal_objectives NLopt::nlopt_cxx Ceres::ceres Boost::headers)
-
-demcal_library(demcal_diagnosis diagnosis)
-target_link_libraries(demcal_diagnosis PUBLIC demcal_optimizers)
+demcal_library(demcal_dem dem Eigen3::Eigen OpenMP::OpenMP_CXX)
+demcal_library(demcal_experiments experiments demcal_dem tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+demcal_library(demcal_objectives objectives demcal_experiments)
+demcal_library(demcal_optimizers optimizers demcal_objectives NLopt::nlopt_cxx Ceres::ceres Boost::headers)
+demcal_library(demcal_diagnosis diagnosis demcal_optimizers)
 
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp ${CMAKE_SOURCE_DIR}/bench/*.cpp)
 add_executable(demcal ${app_srcs})

@@ -1,0 +1,171 @@
+#pragma once
+// The contact law as a composition of policies, Normal x Tangential x Rolling x Cohesion, in the manner
+// of LIGGGHTS and MercuryDPM. The engine instantiates its contact loops once per composition
+// (see contact_kernels.hpp), so there is no virtual call per contact; adding an effect means adding a
+// policy and listing it there, without touching the time-step loop.
+#include <algorithm>
+#include <cmath>
+
+#include "dem/math.hpp"
+
+namespace demcal::dem {
+
+// Coefficients of one material pair, precomputed once per system.
+struct PairCoefficients {
+  double youngs_eff = 0;       // Y*
+  double shear_eff = 0;        // G*
+  double damping_beta = 0;     // |beta| for the set restitution
+  double restitution = 0;
+  double static_friction = 0;
+  double rolling_friction = 0;
+  double cohesion_energy_density = 0;
+  double restitution_velocity_scale = 0;  // v0 of e(v); 0 = constant restitution
+};
+
+// Everything a contact needs, in world coordinates. The normal points from body b to body a.
+struct ContactInput {
+  double overlap;            // > 0
+  Vec3 normal;               // unit, from b to a
+  Vec3 relative_velocity;    // of a's contact point relative to b's
+  Vec3 omega_a, omega_b;     // body angular velocities (walls: their angular velocity)
+  double arm_a, arm_b;       // rolling lever arms: body centre of mass to contact point, across omega
+  double radius_eff;         // R*
+  double mass_eff;           // m*, already scaled by this contact's share of its body-pair group
+  double dt;
+  const PairCoefficients* coeffs;
+  bool b_is_wall;
+};
+
+// Per-contact state kept across steps.
+struct ContactHistory {
+  Vec3 shear{0, 0, 0};           // tangential spring displacement
+  Vec3 rolling_torque{0, 0, 0};  // elastic-plastic rolling spring moment
+  double impact_speed = -1;      // normal approach speed at first touch (< 0: not yet touched)
+};
+
+struct ContactOutput {
+  Vec3 force_on_a{0, 0, 0};
+  double normal_force = 0;       // |Fn| >= 0, for rolling resistance and reporting
+  Vec3 rolling_torque_a{0, 0, 0};  // resistance torques (clamped later by the integrator)
+  Vec3 rolling_torque_b{0, 0, 0};
+  Vec3 elastic_rolling_torque_a{0, 0, 0};  // spring rolling moments (not clamped)
+};
+
+// Normal contact stiffness used to share the body-pair mass among simultaneous contacts.
+inline double hertz_normal_stiffness(double youngs_eff, double radius_eff, double overlap) {
+  return 2.0 * youngs_eff * std::sqrt(radius_eff * overlap);
+}
+
+// --- Normal ---------------------------------------------------------------------------------------
+// Hertz with restitution-based damping; optional velocity-dependent restitution e(v) = e0 (v/v0)^(-1/5)
+// capped at e0 for v < v0 (the quasi-static viscoelastic law), evaluated at the first-touch speed.
+struct HertzNormal {
+  template <class DampingOf>
+  static double force(const ContactInput& in, ContactHistory& h, double vn, double& stiffness, DampingOf damping_of) {
+    const PairCoefficients& c = *in.coeffs;
+    const double sqrt_rd = std::sqrt(in.radius_eff * in.overlap);
+    stiffness = 2.0 * c.youngs_eff * sqrt_rd;
+    const double elastic = (4.0 / 3.0) * c.youngs_eff * sqrt_rd * in.overlap;
+    if (h.impact_speed < 0) h.impact_speed = std::max(0.0, -vn);
+    double beta = c.damping_beta;
+    if (c.restitution_velocity_scale > 0 && h.impact_speed > c.restitution_velocity_scale) {
+      const double e = c.restitution * std::pow(h.impact_speed / c.restitution_velocity_scale, -0.2);
+      beta = damping_of(e);
+    }
+    const double gamma = 2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(stiffness * in.mass_eff);
+    return elastic - gamma * vn;
+  }
+};
+
+// --- Tangential -----------------------------------------------------------------------------------
+// Mindlin no-slip spring with history and Coulomb cap (as LIGGGHTS 'tangential history').
+struct MindlinHistoryTangential {
+  static Vec3 force(const ContactInput& in, ContactHistory& h, const Vec3& vt, double fn) {
+    const PairCoefficients& c = *in.coeffs;
+    const double kt = 8.0 * c.shear_eff * std::sqrt(in.radius_eff * in.overlap);
+    // Keep the spring in the current tangent plane without changing its length.
+    const double len0 = h.shear.norm();
+    h.shear -= in.normal * in.normal.dot(h.shear);
+    const double len1 = h.shear.norm();
+    if (len1 > 0) h.shear *= len0 / len1;
+    h.shear += vt * in.dt;
+    const double gamma = 2.0 * std::sqrt(5.0 / 6.0) * c.damping_beta * std::sqrt(kt * in.mass_eff);
+    const Vec3 elastic = -kt * h.shear;
+    const double cap = c.static_friction * std::max(fn, 0.0);
+    const double e2 = elastic.squaredNorm();
+    if (e2 > cap * cap) {
+      const double ratio = cap / std::sqrt(e2);
+      h.shear *= ratio;
+      return elastic * ratio;  // sliding: no damping
+    }
+    return elastic - gamma * vt;
+  }
+};
+
+// --- Rolling --------------------------------------------------------------------------------------
+struct NoRolling {
+  static void torque(const ContactInput&, ContactHistory&, double, ContactOutput&) {}
+};
+
+// EDEM's constant directional torque: each body feels -mu_r |Fn| R_i omega_i/|omega_i| with its own omega.
+struct ConstantDirectionalTorqueRolling {
+  static void torque(const ContactInput& in, ContactHistory&, double fn, ContactOutput& out) {
+    const double mr = in.coeffs->rolling_friction * fn;
+    const double wa = in.omega_a.norm();
+    if (wa > 0) out.rolling_torque_a = -(mr * in.arm_a / wa) * in.omega_a;
+    if (!in.b_is_wall) {
+      const double wb = in.omega_b.norm();
+      if (wb > 0) out.rolling_torque_b = -(mr * in.arm_b / wb) * in.omega_b;
+    }
+  }
+};
+
+// Elastic-plastic spring-dashpot (LIGGGHTS epsd2 type): a rolling spring kr = kt R*^2 on the relative
+// rotation, capped at mu_r |Fn| R*.
+struct ElasticPlasticRolling {
+  static void torque(const ContactInput& in, ContactHistory& h, double fn, ContactOutput& out) {
+    const PairCoefficients& c = *in.coeffs;
+    const double kt = 8.0 * c.shear_eff * std::sqrt(in.radius_eff * in.overlap);
+    const double kr = kt * in.radius_eff * in.radius_eff;
+    Vec3 dtheta = (in.omega_a - in.omega_b) * in.dt;
+    dtheta -= in.normal * in.normal.dot(dtheta);  // twisting is not resisted
+    h.rolling_torque -= in.normal * in.normal.dot(h.rolling_torque);
+    h.rolling_torque -= kr * dtheta;
+    const double cap = c.rolling_friction * std::max(fn, 0.0) * in.radius_eff;
+    const double m = h.rolling_torque.norm();
+    if (m > cap && m > 0) h.rolling_torque *= cap / m;
+    out.elastic_rolling_torque_a = h.rolling_torque;
+  }
+};
+
+// --- Cohesion -------------------------------------------------------------------------------------
+struct NoCohesion {
+  static double force(const ContactInput&) { return 0.0; }
+};
+
+// EDEM-style linear cohesion: attraction k * A with A the contact area pi * a^2 (a^2 = R* delta).
+struct LinearCohesion {
+  static double force(const ContactInput& in) {
+    return in.coeffs->cohesion_energy_density * kPi * in.radius_eff * in.overlap;
+  }
+};
+
+// --- Composition ----------------------------------------------------------------------------------
+template <class Normal, class Tangential, class Rolling, class Cohesion>
+struct ContactLaw {
+  // `stiffness` returns the normal stiffness Sn (for diagnostics).
+  template <class DampingOf>
+  static void compute(const ContactInput& in, ContactHistory& h, ContactOutput& out, DampingOf damping_of) {
+    const double vn = in.relative_velocity.dot(in.normal);
+    double sn = 0;
+    const double repulsive = std::max(0.0, Normal::force(in, h, vn, sn, damping_of));
+    const double fn_total = repulsive - Cohesion::force(in);
+    const Vec3 vt = in.relative_velocity - vn * in.normal;
+    const Vec3 ft = Tangential::force(in, h, vt, repulsive);
+    out.force_on_a = fn_total * in.normal + ft;
+    out.normal_force = repulsive;
+    Rolling::torque(in, h, repulsive, out);
+  }
+};
+
+}  // namespace demcal::dem

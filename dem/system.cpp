@@ -1,0 +1,791 @@
+#include "dem/system.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+
+#include "dem/timestep.hpp"
+
+namespace demcal::dem {
+
+namespace {
+
+std::string fmt_vec(const Vec3& v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+  return s.str();
+}
+
+// Rotation of the body frame by angle phi about body axis k (0, 1, 2).
+Quat axis_rotation(int k, double phi) {
+  Vec3 axis = Vec3::Zero();
+  axis[k] = 1.0;
+  return Quat(Eigen::AngleAxisd(phi, axis));
+}
+
+// Free rigid rotation over h by the symmetric splitting of Dullweber, Leimkuhler and McLachlan:
+// exact rotations about the principal axes in the order 1, 2, 3, 2, 1. Symplectic and keeps |q| = 1.
+void free_rotation(Quat& q, const Vec3& angmom_world, const Vec3& inertia, double h) {
+  Vec3 lb = q.conjugate() * angmom_world;
+  auto sub = [&](int k, double tau) {
+    const double phi = lb[k] / inertia[k] * tau;
+    const Quat r = axis_rotation(k, phi);
+    lb = r.conjugate() * lb;
+    q = q * r;
+  };
+  sub(0, 0.5 * h);
+  sub(1, 0.5 * h);
+  sub(2, h);
+  sub(1, 0.5 * h);
+  sub(0, 0.5 * h);
+  q.normalize();
+}
+
+Vec3 world_inverse_inertia_times(const Quat& q, const Vec3& inertia, const Vec3& v) {
+  const Vec3 b = q.conjugate() * v;
+  return q * Vec3(b.x() / inertia.x(), b.y() / inertia.y(), b.z() / inertia.z());
+}
+
+}  // namespace
+
+// The contact loops, instantiated per contact-law composition.
+struct System::Impl {
+  using Kernel = void (*)(System&);
+  Kernel pair_kernel = nullptr;
+  Kernel wall_kernel = nullptr;
+  std::vector<double> beta_table_e, beta_table_b;  // for velocity-dependent restitution
+
+  double damping_of(double e) const {
+    // Linear interpolation in the tabulated map e -> |beta| (ascending e).
+    if (e >= 1) return 0;
+    auto it = std::lower_bound(beta_table_e.begin(), beta_table_e.end(), e);
+    if (it == beta_table_e.begin()) return beta_table_b.front();
+    if (it == beta_table_e.end()) return beta_table_b.back();
+    const size_t i = static_cast<size_t>(it - beta_table_e.begin());
+    const double t = (e - beta_table_e[i - 1]) / (beta_table_e[i] - beta_table_e[i - 1]);
+    return beta_table_b[i - 1] + t * (beta_table_b[i] - beta_table_b[i - 1]);
+  }
+
+  static double arm(const Vec3& r, const Vec3& omega, RollingArm mode) {
+    if (mode == RollingArm::kCentreOfMass) return r.norm();
+    const double w = omega.norm();
+    if (w == 0) return r.norm();
+    const Vec3 axis = omega / w;
+    return (r - axis * axis.dot(r)).norm();
+  }
+
+  template <class Law>
+  static void pair_forces(System& s) {
+    const int np = static_cast<int>(s.pairs_.size());
+    const int ng = static_cast<int>(s.group_start_.size()) - 1;
+    const int nm = s.materials_.size();
+    auto& st = s.pair_state_;
+    // Pass 1: geometry and normal stiffness of every listed pair.
+#pragma omp parallel for schedule(static) num_threads(s.settings_.threads)
+    for (int p = 0; p < np; ++p) {
+      const Pair& pr = s.pairs_[p];
+      const Vec3 d = s.m_pos_[pr.a] - s.m_pos_[pr.b];
+      const double rsum = s.m_radius_[pr.a] + s.m_radius_[pr.b];
+      const double d2 = d.squaredNorm();
+      PairState& ps = st[p];
+      if (d2 >= rsum * rsum) {
+        ps.overlap = 0;
+        ps.stiffness = 0;
+        continue;
+      }
+      const double dist = std::sqrt(d2);
+      ps.overlap = rsum - dist;
+      ps.normal = dist > 0 ? Vec3(d / dist) : Vec3(0, 0, 1);
+      const double reff = s.m_radius_[pr.a] * s.m_radius_[pr.b] / rsum;
+      const PairCoefficients& c = s.coeffs_[s.mat_[s.m_body_[pr.a]] * nm + s.mat_[s.m_body_[pr.b]]];
+      ps.stiffness = hertz_normal_stiffness(c.youngs_eff, reff, ps.overlap);
+    }
+    // Pass 2: each contact damps with its stiffness share of the body-pair mass, so that n simultaneous
+    // contacts between two rigid bodies damp like one contact of the summed stiffness.
+#pragma omp parallel for schedule(static) num_threads(s.settings_.threads)
+    for (int g = 0; g < ng; ++g) {
+      double sum = 0;
+      for (int p = s.group_start_[g]; p < s.group_start_[g + 1]; ++p) sum += st[p].stiffness;
+      for (int p = s.group_start_[g]; p < s.group_start_[g + 1]; ++p) st[p].share = sum > 0 ? st[p].stiffness / sum : 0;
+    }
+    // Pass 3: forces.
+    const Impl& impl = *s.impl_;
+    auto damping = [&impl](double e) { return impl.damping_of(e); };
+    const double dt = s.dt_;
+    const RollingArm arm_mode = s.settings_.rolling_arm;
+#pragma omp parallel for schedule(static) num_threads(s.settings_.threads)
+    for (int p = 0; p < np; ++p) {
+      Pair& pr = s.pairs_[p];
+      PairState& ps = st[p];
+      if (ps.overlap <= 0) {
+        pr.history = ContactHistory{};
+        continue;
+      }
+      const int ba = s.m_body_[pr.a], bb = s.m_body_[pr.b];
+      const double ra = s.m_radius_[pr.a], rb = s.m_radius_[pr.b];
+      const Vec3 point = s.m_pos_[pr.b] + ps.normal * (rb - 0.5 * ps.overlap);
+      const Vec3 wa = s.angular_velocity(ba), wb = s.angular_velocity(bb);
+      const Vec3 arm_a = point - s.pos_[ba], arm_b = point - s.pos_[bb];
+      ContactInput in;
+      in.overlap = ps.overlap;
+      in.normal = ps.normal;
+      in.relative_velocity = (s.vel_[ba] + wa.cross(arm_a)) - (s.vel_[bb] + wb.cross(arm_b));
+      in.omega_a = wa;
+      in.omega_b = wb;
+      in.arm_a = arm(arm_a, wa, arm_mode);
+      in.arm_b = arm(arm_b, wb, arm_mode);
+      in.radius_eff = ra * rb / (ra + rb);
+      const double ma = s.mass_[ba], mb = s.mass_[bb];
+      in.mass_eff = ma * mb / (ma + mb) * ps.share;
+      in.dt = dt;
+      in.coeffs = &s.coeffs_[s.mat_[ba] * nm + s.mat_[bb]];
+      in.b_is_wall = false;
+      ContactOutput out;
+      Law::compute(in, pr.history, out, damping);
+      ps.force_on_a = out.force_on_a;
+      ps.point = point;
+      ps.rolling_a = out.rolling_torque_a;
+      ps.rolling_b = out.rolling_torque_b;
+      ps.elastic_rolling_a = out.elastic_rolling_torque_a;
+    }
+    // Gather per body in a fixed order.
+    const int nb = s.num_bodies();
+#pragma omp parallel for schedule(static) num_threads(s.settings_.threads)
+    for (int i = 0; i < nb; ++i) {
+      Vec3 f = Vec3::Zero(), t = Vec3::Zero(), tr = Vec3::Zero();
+      int contacts = 0;
+      for (int k = s.body_pair_start_[i]; k < s.body_pair_start_[i + 1]; ++k) {
+        const int code = s.body_pair_list_[k];
+        const PairState& ps = st[code >> 1];
+        if (ps.overlap <= 0) continue;
+        ++contacts;
+        const double sign = (code & 1) ? -1.0 : 1.0;
+        const Vec3 fi = sign * ps.force_on_a;
+        f += fi;
+        t += (ps.point - s.pos_[i]).cross(fi) + sign * ps.elastic_rolling_a;
+        tr += (code & 1) ? ps.rolling_b : ps.rolling_a;
+      }
+      s.force_[i] += f;
+      s.torque_[i] += t;
+      s.rolling_torque_[i] += tr;
+      s.b_contacts_[i] = contacts;
+    }
+  }
+
+  template <class Law>
+  static void wall_forces(System& s) {
+    const int nb = s.num_bodies();
+    const int nw = s.num_walls();
+    if (nw == 0) return;
+    const int nm = s.materials_.size();
+    const Impl& impl = *s.impl_;
+    auto damping = [&impl](double e) { return impl.damping_of(e); };
+    const double dt = s.dt_;
+    const RollingArm arm_mode = s.settings_.rolling_arm;
+#pragma omp parallel num_threads(s.settings_.threads)
+    {
+      std::vector<WallHit> hits;
+      struct Touch {
+        int member, wall, feature;
+        Vec3 normal, point;
+        double overlap, stiffness;
+      };
+      std::vector<Touch> touches;
+      std::vector<double> stiffness_sum(nw);
+      std::array<WallSlot, kWallSlots> old_slots;
+#pragma omp for schedule(static)
+      for (int i = 0; i < nb; ++i) {
+        touches.clear();
+        const std::uint64_t mask = s.b_wall_mask_[i];
+        const int m0 = s.b_first_[i], m1 = m0 + s.b_count_[i];
+        if (mask != 0) {
+          for (int m = m0; m < m1; ++m) {
+            for (int w = 0; w < nw; ++w) {
+              if (!(mask >> w & 1u)) continue;
+              const Wall& wall = s.walls_[w];
+              hits.clear();
+              wall.geometry().query(wall.to_local(s.m_pos_[m]), s.m_radius_[m], 0.0, hits);
+              for (const WallHit& h : hits) {
+                if (h.gap >= 0) continue;
+                Touch t;
+                t.member = m;
+                t.wall = w;
+                t.feature = h.feature;
+                t.normal = wall.direction_to_world(h.normal);
+                t.overlap = -h.gap;
+                t.point = s.m_pos_[m] - t.normal * (s.m_radius_[m] - 0.5 * t.overlap);
+                const PairCoefficients& c = s.coeffs_[s.mat_[i] * nm + wall.material()];
+                t.stiffness = hertz_normal_stiffness(c.youngs_eff, s.m_radius_[m], t.overlap);
+                touches.push_back(t);
+              }
+            }
+          }
+        }
+        std::fill(stiffness_sum.begin(), stiffness_sum.end(), 0.0);
+        for (const Touch& t : touches) stiffness_sum[t.wall] += t.stiffness;
+        Vec3 f = Vec3::Zero(), tq = Vec3::Zero(), tr = Vec3::Zero();
+        const Vec3 wi = s.angular_velocity(i);
+        size_t next = 0;
+        for (int m = m0; m < m1; ++m) {
+          WallSlot* slots = &s.wall_slots_[static_cast<size_t>(m) * kWallSlots];
+          std::copy(slots, slots + kWallSlots, old_slots.begin());
+          int used = 0;
+          for (; next < touches.size() && touches[next].member == m; ++next) {
+            const Touch& t = touches[next];
+            if (used == kWallSlots) break;  // more features than slots: ignore the rest
+            WallSlot& slot = slots[used++];
+            slot = WallSlot{};
+            slot.wall = t.wall;
+            slot.feature = t.feature;
+            for (const WallSlot& o : old_slots)
+              if (o.wall == t.wall && o.feature == t.feature) slot.history = o.history;
+            const Wall& wall = s.walls_[t.wall];
+            const Vec3 arm_i = t.point - s.pos_[i];
+            ContactInput in;
+            in.overlap = t.overlap;
+            in.normal = t.normal;
+            in.relative_velocity = s.vel_[i] + wi.cross(arm_i) - wall.velocity_at(t.point);
+            in.omega_a = wi;
+            in.omega_b = wall.motion().angular_velocity;
+            in.arm_a = arm(arm_i, wi, arm_mode);
+            in.arm_b = 0;
+            in.radius_eff = s.m_radius_[m];
+            in.mass_eff = s.mass_[i] * (stiffness_sum[t.wall] > 0 ? t.stiffness / stiffness_sum[t.wall] : 0);
+            in.dt = dt;
+            in.coeffs = &s.coeffs_[s.mat_[i] * nm + wall.material()];
+            in.b_is_wall = true;
+            ContactOutput out;
+            Law::compute(in, slot.history, out, damping);
+            slot.force = out.force_on_a;
+            f += out.force_on_a;
+            tq += arm_i.cross(out.force_on_a) + out.elastic_rolling_torque_a;
+            tr += out.rolling_torque_a;
+          }
+          for (; next < touches.size() && touches[next].member == m; ++next) {
+          }
+          for (int k = used; k < kWallSlots; ++k) slots[k] = WallSlot{};
+        }
+        s.force_[i] += f;
+        s.torque_[i] += tq;
+        s.rolling_torque_[i] += tr;
+        s.b_wall_contacts_[i] = static_cast<int>(touches.size());
+        s.b_contacts_[i] += static_cast<int>(touches.size());
+      }
+    }
+    // Reaction on the walls, summed in member order.
+    std::fill(s.wall_force_.begin(), s.wall_force_.end(), Vec3::Zero());
+    for (const WallSlot& slot : s.wall_slots_)
+      if (slot.wall >= 0) s.wall_force_[slot.wall] -= slot.force;
+  }
+
+  template <class Rolling, class Cohesion>
+  void select() {
+    using Law = ContactLaw<HertzNormal, MindlinHistoryTangential, Rolling, Cohesion>;
+    pair_kernel = &pair_forces<Law>;
+    wall_kernel = &wall_forces<Law>;
+  }
+  template <class Rolling>
+  void select(bool cohesion) {
+    if (cohesion) select<Rolling, LinearCohesion>(); else select<Rolling, NoCohesion>();
+  }
+  void select(RollingModel rolling, bool cohesion) {
+    switch (rolling) {
+      case RollingModel::kNone: select<NoRolling>(cohesion); break;
+      case RollingModel::kConstantTorque: select<ConstantDirectionalTorqueRolling>(cohesion); break;
+      case RollingModel::kElasticPlastic: select<ElasticPlasticRolling>(cohesion); break;
+    }
+  }
+};
+
+System::System(MaterialTable materials, SystemSettings settings)
+    : materials_(std::move(materials)), settings_(settings), impl_(std::make_unique<Impl>()) {}
+
+System::~System() = default;
+
+int System::add_template(ClumpTemplate t) {
+  if (t.members.empty()) throw std::invalid_argument("template '" + t.name + "' has no member spheres");
+  if (!(t.mass > 0) || !(t.principal_inertia.minCoeff() > 0))
+    throw std::invalid_argument("template '" + t.name + "' needs positive mass and principal inertia");
+  t.update_bounding_radius();
+  templates_.push_back(std::move(t));
+  return static_cast<int>(templates_.size()) - 1;
+}
+
+int System::add_body(int template_id, int material, const Vec3& position, const Quat& orientation,
+                     const Vec3& velocity, const Vec3& angular_velocity) {
+  const ClumpTemplate& t = templates_.at(template_id);
+  if (material < 0 || material >= materials_.size()) throw std::out_of_range("add_body: bad material index");
+  const int id = num_bodies();
+  pos_.push_back(position);
+  vel_.push_back(velocity);
+  quat_.push_back(orientation.normalized());
+  mass_.push_back(t.mass);
+  inertia_.push_back(t.principal_inertia);
+  const Vec3& I = t.principal_inertia;
+  b_isotropic_.push_back(std::abs(I.x() - I.y()) <= 1e-12 * I.x() && std::abs(I.x() - I.z()) <= 1e-12 * I.x());
+  // Angular momentum in the world frame: L = R I R^T omega.
+  const Vec3 wb = quat_.back().conjugate() * angular_velocity;
+  angmom_.push_back(quat_.back() * Vec3(I.x() * wb.x(), I.y() * wb.y(), I.z() * wb.z()));
+  force_.push_back(Vec3::Zero());
+  torque_.push_back(Vec3::Zero());
+  rolling_torque_.push_back(Vec3::Zero());
+  tmpl_.push_back(template_id);
+  mat_.push_back(material);
+  b_first_.push_back(num_members());
+  b_count_.push_back(static_cast<int>(t.members.size()));
+  b_contacts_.push_back(0);
+  b_wall_contacts_.push_back(0);
+  b_wall_mask_.push_back(0);
+  for (const MemberSphere& m : t.members) {
+    m_body_.push_back(id);
+    m_radius_.push_back(m.radius);
+    m_offset_.push_back(m.offset);
+    const Vec3 arm = quat_.back() * m.offset;
+    m_arm_.push_back(arm);
+    m_pos_.push_back(position + arm);
+    m_pos_at_build_.push_back(position + arm);
+    for (int k = 0; k < kWallSlots; ++k) wall_slots_.push_back(WallSlot{});
+  }
+  needs_rebuild_ = true;
+  return id;
+}
+
+int System::add_wall(Wall w) {
+  if (walls_.size() >= 64) throw std::invalid_argument("at most 64 walls per system");
+  const Aabb b = w.geometry().bounds();
+  walls_.push_back(std::move(w));
+  wall_force_.push_back(Vec3::Zero());
+  const double extent = std::max(b.lo.cwiseAbs().maxCoeff(), b.hi.cwiseAbs().maxCoeff());
+  wall_extent_.push_back(std::isfinite(extent) ? extent * std::sqrt(3.0) : 0.0);
+  needs_rebuild_ = true;
+  return static_cast<int>(walls_.size()) - 1;
+}
+
+void System::remove_bodies(const std::function<bool(int)>& pred) {
+  const int nb = num_bodies();
+  std::vector<int> body_map(nb, -1), member_map(num_members(), -1);
+  int nb_new = 0, nm_new = 0;
+  for (int i = 0; i < nb; ++i) {
+    if (pred(i)) continue;
+    body_map[i] = nb_new;
+    for (int k = 0; k < b_count_[i]; ++k) member_map[b_first_[i] + k] = nm_new + k;
+    nm_new += b_count_[i];
+    ++nb_new;
+  }
+  if (nb_new == nb) return;
+  auto compact_b = [&](auto& v) {
+    int j = 0;
+    for (int i = 0; i < nb; ++i)
+      if (body_map[i] >= 0) v[j++] = v[i];
+    v.resize(nb_new);
+  };
+  compact_b(pos_); compact_b(vel_); compact_b(angmom_); compact_b(force_); compact_b(torque_);
+  compact_b(rolling_torque_); compact_b(quat_); compact_b(mass_); compact_b(inertia_); compact_b(tmpl_);
+  compact_b(mat_); compact_b(b_count_); compact_b(b_contacts_); compact_b(b_wall_contacts_);
+  compact_b(b_isotropic_); compact_b(b_wall_mask_);
+  const int nm = num_members();
+  auto compact_m = [&](auto& v) {
+    int j = 0;
+    for (int i = 0; i < nm; ++i)
+      if (member_map[i] >= 0) v[j++] = v[i];
+    v.resize(nm_new);
+  };
+  compact_m(m_body_); compact_m(m_radius_); compact_m(m_offset_); compact_m(m_pos_); compact_m(m_pos_at_build_);
+  compact_m(m_arm_);
+  for (auto& b : m_body_) b = body_map[b];
+  {
+    size_t j = 0;
+    for (int i = 0; i < nm; ++i)
+      if (member_map[i] >= 0)
+        for (int k = 0; k < kWallSlots; ++k) wall_slots_[j++] = wall_slots_[static_cast<size_t>(i) * kWallSlots + k];
+    wall_slots_.resize(j);
+  }
+  b_first_.resize(nb_new);
+  for (int i = 0, first = 0; i < nb_new; ++i) {
+    b_first_[i] = first;
+    first += b_count_[i];
+  }
+  // Keep histories of surviving pairs under their new member indices (order is preserved).
+  std::vector<Pair> kept;
+  kept.reserve(pairs_.size());
+  for (const Pair& p : pairs_)
+    if (member_map[p.a] >= 0 && member_map[p.b] >= 0) kept.push_back({member_map[p.a], member_map[p.b], p.history});
+  pairs_ = std::move(kept);
+  needs_rebuild_ = true;
+}
+
+Vec3 System::angular_velocity(int i) const {
+  if (b_isotropic_[i]) return angmom_[i] / inertia_[i].x();
+  return world_inverse_inertia_times(quat_[i], inertia_[i], angmom_[i]);
+}
+
+void System::set_angular_velocity(int i, const Vec3& w) {
+  const Vec3 wb = quat_[i].conjugate() * w;
+  const Vec3& I = inertia_[i];
+  angmom_[i] = quat_[i] * Vec3(I.x() * wb.x(), I.y() * wb.y(), I.z() * wb.z());
+}
+
+void System::set_pose(int i, const Vec3& p, const Quat& q) {
+  const Vec3 w = angular_velocity(i);
+  pos_[i] = p;
+  quat_[i] = q.normalized();
+  set_angular_velocity(i, w);
+  for (int m = b_first_[i]; m < b_first_[i] + b_count_[i]; ++m) {
+    m_arm_[m] = quat_[i] * m_offset_[m];
+    m_pos_[m] = pos_[i] + m_arm_[m];
+  }
+  needs_rebuild_ = true;
+}
+
+double System::rayleigh_time() const {
+  double t = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < num_bodies(); ++i) {
+    const Material& mat = materials_[mat_[i]];
+    const double r = templates_[tmpl_[i]].min_member_radius();
+    t = std::min(t, dem::rayleigh_time(r, mat.density, mat.shear_modulus, mat.poisson_ratio));
+  }
+  // No bodies yet: use every template with every material so the step is known before filling.
+  if (!std::isfinite(t))
+    for (const auto& tp : templates_)
+      for (int k = 0; k < materials_.size(); ++k) {
+        const Material& mat = materials_[k];
+        t = std::min(t, dem::rayleigh_time(tp.min_member_radius(), mat.density, mat.shear_modulus, mat.poisson_ratio));
+      }
+  return t;
+}
+
+double System::skin() const {
+  if (settings_.skin > 0) return settings_.skin;
+  double rmin = std::numeric_limits<double>::infinity();
+  for (const auto& t : templates_) rmin = std::min(rmin, t.min_member_radius());
+  return std::isfinite(rmin) ? 0.5 * rmin : 1e-3;
+}
+
+double System::dt() {
+  if (!initialized_) initialize();
+  return dt_;
+}
+
+void System::initialize() {
+  const int nm = materials_.size();
+  coeffs_.assign(static_cast<size_t>(nm) * nm, PairCoefficients{});
+  bool cohesion = false;
+  for (int a = 0; a < nm; ++a)
+    for (int b = 0; b < nm; ++b) {
+      if (!materials_.has_pair(a, b)) continue;
+      const Material& A = materials_[a];
+      const Material& B = materials_[b];
+      const PairProperties& p = materials_.pair(a, b);
+      PairCoefficients c;
+      c.youngs_eff = 1.0 / ((1 - A.poisson_ratio * A.poisson_ratio) / A.youngs_modulus +
+                            (1 - B.poisson_ratio * B.poisson_ratio) / B.youngs_modulus);
+      c.shear_eff = 1.0 / ((2 - A.poisson_ratio) / A.shear_modulus + (2 - B.poisson_ratio) / B.shear_modulus);
+      c.restitution = p.restitution;
+      c.damping_beta = damping_for_restitution(p.restitution, settings_.restitution_model);
+      c.static_friction = p.static_friction;
+      c.rolling_friction = p.rolling_friction;
+      c.cohesion_energy_density = p.cohesion_energy_density;
+      c.restitution_velocity_scale = p.restitution_velocity_scale;
+      cohesion = cohesion || p.cohesion_energy_density > 0;
+      coeffs_[a * nm + b] = c;
+    }
+  bool velocity_dependent = false;
+  for (const auto& c : coeffs_) velocity_dependent = velocity_dependent || c.restitution_velocity_scale > 0;
+  if (velocity_dependent && impl_->beta_table_e.empty()) {
+    for (int k = 1; k <= 199; ++k) {
+      const double e = k / 200.0;
+      impl_->beta_table_e.push_back(e);
+      impl_->beta_table_b.push_back(damping_for_restitution(e, settings_.restitution_model));
+    }
+  }
+  impl_->select(settings_.rolling, cohesion);
+
+  const double tr = rayleigh_time();
+  if (settings_.timestep > 0) {
+    dt_ = settings_.timestep;
+    const double fraction = dt_ / tr;
+    if (std::isfinite(tr) && fraction > settings_.max_rayleigh_fraction && !settings_.force_timestep) {
+      std::ostringstream msg;
+      msg << "time step " << dt_ << " s is " << 100 * fraction << " % of the Rayleigh time " << tr
+          << " s, above the stable limit of " << 100 * settings_.max_rayleigh_fraction
+          << " %; lower it or force it (settings.force_timestep)";
+      throw SimulationError(msg.str());
+    }
+  } else {
+    if (!std::isfinite(tr)) throw SimulationError("cannot choose a time step: the system has no bodies or templates");
+    dt_ = settings_.rayleigh_fraction * tr;
+  }
+  skin_ = skin();
+  initialized_ = true;
+  needs_rebuild_ = true;
+}
+
+void System::update_members() {
+  const int nb = num_bodies();
+#pragma omp parallel for schedule(static) num_threads(settings_.threads)
+  for (int i = 0; i < nb; ++i) {
+    const int m0 = b_first_[i], m1 = m0 + b_count_[i];
+    if (b_count_[i] == 1 && m_offset_[m0].squaredNorm() == 0) {
+      m_pos_[m0] = pos_[i];
+      continue;
+    }
+    const Mat3 r = quat_[i].toRotationMatrix();
+    for (int m = m0; m < m1; ++m) {
+      m_arm_[m] = r * m_offset_[m];
+      m_pos_[m] = pos_[i] + m_arm_[m];
+    }
+  }
+}
+
+double System::max_member_displacement() const {
+  const int nm = num_members();
+  double d2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : d2) num_threads(settings_.threads)
+  for (int m = 0; m < nm; ++m) d2 = std::max(d2, (m_pos_[m] - m_pos_at_build_[m]).squaredNorm());
+  return std::sqrt(d2);
+}
+
+void System::rebuild() {
+  ++rebuilds_;
+  const int nm = num_members();
+  const int nb = num_bodies();
+  // Cell list over the members' bounding box.
+  double rmax = 0;
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (int m = 0; m < nm; ++m) {
+    rmax = std::max(rmax, m_radius_[m]);
+    lo = lo.cwiseMin(m_pos_[m]);
+    hi = hi.cwiseMax(m_pos_[m]);
+  }
+  std::vector<Pair> fresh;
+  if (nm > 0) {
+    double cell = 2 * rmax + skin_;
+    Vec3 extent = hi - lo;
+    auto dims_for = [&](double c) {
+      return std::array<long, 3>{static_cast<long>(extent.x() / c) + 1, static_cast<long>(extent.y() / c) + 1,
+                                 static_cast<long>(extent.z() / c) + 1};
+    };
+    auto dims = dims_for(cell);
+    while (dims[0] * dims[1] * dims[2] > 4L * nm + 1000) {  // sparse or stray bodies: coarser cells
+      cell *= 1.5;
+      dims = dims_for(cell);
+    }
+    const long ncell = dims[0] * dims[1] * dims[2];
+    std::vector<int> cell_of(nm), cell_start(ncell + 1, 0), sorted(nm);
+    for (int m = 0; m < nm; ++m) {
+      const Vec3 r = (m_pos_[m] - lo) / cell;
+      const long cx = std::min<long>(dims[0] - 1, static_cast<long>(r.x()));
+      const long cy = std::min<long>(dims[1] - 1, static_cast<long>(r.y()));
+      const long cz = std::min<long>(dims[2] - 1, static_cast<long>(r.z()));
+      cell_of[m] = static_cast<int>((cz * dims[1] + cy) * dims[0] + cx);
+      ++cell_start[cell_of[m] + 1];
+    }
+    for (long c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
+    {
+      std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
+      for (int m = 0; m < nm; ++m) sorted[fill[cell_of[m]]++] = m;
+    }
+    const int nthreads = settings_.threads;
+    std::vector<std::vector<Pair>> per_thread(nthreads);
+    const double skin = skin_;
+#pragma omp parallel num_threads(nthreads)
+    {
+      auto& out = per_thread[omp_get_thread_num()];
+#pragma omp for schedule(static)
+      for (int a = 0; a < nm; ++a) {
+        const int c = cell_of[a];
+        const long cx = c % dims[0], cy = (c / dims[0]) % dims[1], cz = c / (dims[0] * dims[1]);
+        const int ba = m_body_[a];
+        for (long z = std::max(0L, cz - 1); z <= std::min(dims[2] - 1, cz + 1); ++z)
+          for (long y = std::max(0L, cy - 1); y <= std::min(dims[1] - 1, cy + 1); ++y)
+            for (long x = std::max(0L, cx - 1); x <= std::min(dims[0] - 1, cx + 1); ++x) {
+              const long cc = (z * dims[1] + y) * dims[0] + x;
+              for (int k = cell_start[cc]; k < cell_start[cc + 1]; ++k) {
+                const int b = sorted[k];
+                if (b <= a || m_body_[b] == ba) continue;
+                const double reach = m_radius_[a] + m_radius_[b] + skin;
+                if ((m_pos_[a] - m_pos_[b]).squaredNorm() < reach * reach) out.push_back({a, b, ContactHistory{}});
+              }
+            }
+      }
+    }
+    size_t total = 0;
+    for (auto& v : per_thread) total += v.size();
+    fresh.reserve(total);
+    for (auto& v : per_thread) fresh.insert(fresh.end(), v.begin(), v.end());
+  }
+  // Members are stored body by body, so body(a) <= body(b) whenever a < b.
+  auto key_less = [this](const Pair& x, const Pair& y) {
+    const int xa = m_body_[x.a], xb = m_body_[x.b], ya = m_body_[y.a], yb = m_body_[y.b];
+    if (xa != ya) return xa < ya;
+    if (xb != yb) return xb < yb;
+    if (x.a != y.a) return x.a < y.a;
+    return x.b < y.b;
+  };
+  std::sort(fresh.begin(), fresh.end(), key_less);
+  // Carry contact histories over by a sorted merge with the previous list.
+  std::sort(pairs_.begin(), pairs_.end(), key_less);
+  {
+    size_t j = 0;
+    for (Pair& p : fresh) {
+      while (j < pairs_.size() && key_less(pairs_[j], p)) ++j;
+      if (j < pairs_.size() && pairs_[j].a == p.a && pairs_[j].b == p.b) p.history = pairs_[j].history;
+    }
+  }
+  pairs_ = std::move(fresh);
+  pair_state_.assign(pairs_.size(), PairState{});
+  group_start_.clear();
+  for (size_t p = 0; p < pairs_.size(); ++p) {
+    if (p == 0 || m_body_[pairs_[p].a] != m_body_[pairs_[p - 1].a] || m_body_[pairs_[p].b] != m_body_[pairs_[p - 1].b])
+      group_start_.push_back(static_cast<int>(p));
+  }
+  group_start_.push_back(static_cast<int>(pairs_.size()));
+  // Per-body pair lists (CSR).
+  body_pair_start_.assign(nb + 1, 0);
+  for (const Pair& p : pairs_) {
+    ++body_pair_start_[m_body_[p.a] + 1];
+    ++body_pair_start_[m_body_[p.b] + 1];
+  }
+  for (int i = 0; i < nb; ++i) body_pair_start_[i + 1] += body_pair_start_[i];
+  body_pair_list_.assign(body_pair_start_[nb], 0);
+  {
+    std::vector<int> fill(body_pair_start_.begin(), body_pair_start_.end() - 1);
+    for (size_t p = 0; p < pairs_.size(); ++p) {
+      body_pair_list_[fill[m_body_[pairs_[p].a]]++] = static_cast<int>(p) * 2;
+      body_pair_list_[fill[m_body_[pairs_[p].b]]++] = static_cast<int>(p) * 2 + 1;
+    }
+  }
+  // Candidate walls per body: the body's bounding sphere, grown by the skin, meets the wall's box.
+  const int nw = num_walls();
+#pragma omp parallel for schedule(static) num_threads(settings_.threads)
+  for (int i = 0; i < nb; ++i) {
+    std::uint64_t mask = 0;
+    const double reach = templates_[tmpl_[i]].bounding_radius + skin_;
+    for (int w = 0; w < nw; ++w) {
+      const Wall& wall = walls_[w];
+      const Aabb box = wall.geometry().bounds();
+      const Vec3 local = wall.to_local(pos_[i]);
+      const Vec3 nearest = local.cwiseMax(box.lo).cwiseMin(box.hi);
+      if ((local - nearest).squaredNorm() <= reach * reach) mask |= (std::uint64_t{1} << w);
+    }
+    b_wall_mask_[i] = mask;
+  }
+  m_pos_at_build_ = m_pos_;
+  wall_moved_ = 0;
+  needs_rebuild_ = false;
+}
+
+void System::compute_forces() {
+  const int nb = num_bodies();
+  const Vec3 g = settings_.gravity;
+#pragma omp parallel for schedule(static) num_threads(settings_.threads)
+  for (int i = 0; i < nb; ++i) {
+    force_[i] = mass_[i] * g;
+    torque_[i].setZero();
+    rolling_torque_[i].setZero();
+    for (const auto& f : fields_) f->apply(i, *this, force_[i], torque_[i]);
+  }
+  impl_->pair_kernel(*this);
+  impl_->wall_kernel(*this);
+}
+
+void System::kick(double h) {
+  const int nb = num_bodies();
+#pragma omp parallel for schedule(static) num_threads(settings_.threads)
+  for (int i = 0; i < nb; ++i) {
+    vel_[i] += force_[i] * (h / mass_[i]);
+    angmom_[i] += torque_[i] * h;
+    // Rolling resistance may stop a rotation but never reverse it within the step.
+    const Vec3 tr = rolling_torque_[i];
+    if (tr.squaredNorm() == 0) continue;
+    const Vec3 w = angular_velocity(i);
+    const double wn = w.norm();
+    if (wn == 0) continue;
+    const Vec3 dw = b_isotropic_[i] ? Vec3(tr * (h / inertia_[i].x())) : world_inverse_inertia_times(quat_[i], inertia_[i], tr * h);
+    const double along = -dw.dot(w) / wn;  // reduction of |omega| along its direction
+    const double scale = along > wn ? wn / along : 1.0;
+    angmom_[i] += tr * (h * scale);
+  }
+}
+
+void System::drift(double h) {
+  const int nb = num_bodies();
+#pragma omp parallel for schedule(static) num_threads(settings_.threads)
+  for (int i = 0; i < nb; ++i) {
+    pos_[i] += vel_[i] * h;
+    if (b_count_[i] == 1 && m_offset_[b_first_[i]].squaredNorm() == 0 && b_isotropic_[i]) {
+      // A plain sphere: orientation only for output, exact rotation about omega.
+      const Vec3 w = angmom_[i] / inertia_[i].x();
+      const double a = w.norm() * h;
+      if (a > 0) quat_[i] = (Quat(Eigen::AngleAxisd(a, w.normalized())) * quat_[i]).normalized();
+      continue;
+    }
+    free_rotation(quat_[i], angmom_[i], inertia_[i], h);
+  }
+}
+
+void System::check_state() const {
+  const bool box = (settings_.domain_hi - settings_.domain_lo).minCoeff() > 0;
+  for (int i = 0; i < num_bodies(); ++i) {
+    const bool finite = pos_[i].allFinite() && vel_[i].allFinite() && angmom_[i].allFinite();
+    const bool inside = !box || ((pos_[i].array() >= settings_.domain_lo.array()).all() &&
+                                 (pos_[i].array() <= settings_.domain_hi.array()).all());
+    if (finite && inside) continue;
+    std::ostringstream msg;
+    msg << (finite ? "body left the domain" : "non-finite state (the simulation blew up)") << ": body " << i
+        << " (template '" << templates_[tmpl_[i]].name << "') at t = " << time_ << " s, step " << step_count_
+        << ", position " << fmt_vec(pos_[i]) << " m, velocity " << fmt_vec(vel_[i]) << " m/s";
+    if (box) msg << "; domain " << fmt_vec(settings_.domain_lo) << " to " << fmt_vec(settings_.domain_hi);
+    msg << "; time step " << dt_ << " s (" << 100 * dt_ / rayleigh_time() << " % of Rayleigh)";
+    throw SimulationError(msg.str());
+  }
+}
+
+void System::step(std::int64_t n) {
+  if (!initialized_) initialize();
+  if (needs_rebuild_) {
+    update_members();
+    rebuild();
+    compute_forces();
+  }
+  const double h = dt_;
+  for (std::int64_t s = 0; s < n; ++s) {
+    kick(0.5 * h);
+    drift(h);
+    for (size_t w = 0; w < walls_.size(); ++w)
+      if (walls_[w].is_moving()) wall_moved_ = std::max(wall_moved_, walls_[w].advance(h, wall_extent_[w]));
+    update_members();
+    if (needs_rebuild_ || max_member_displacement() + wall_moved_ > 0.5 * skin_) rebuild();
+    compute_forces();
+    kick(0.5 * h);
+    time_ += h;
+    ++step_count_;
+    if (settings_.check_every > 0 && step_count_ % settings_.check_every == 0) check_state();
+  }
+}
+
+double System::translational_kinetic_energy() const {
+  double e = 0;
+  for (int i = 0; i < num_bodies(); ++i) e += 0.5 * mass_[i] * vel_[i].squaredNorm();
+  return e;
+}
+
+double System::rotational_kinetic_energy() const {
+  double e = 0;
+  for (int i = 0; i < num_bodies(); ++i) e += 0.5 * angular_velocity(i).dot(angmom_[i]);
+  return e;
+}
+
+double System::gravitational_potential_energy() const {
+  double e = 0;
+  for (int i = 0; i < num_bodies(); ++i) e -= mass_[i] * settings_.gravity.dot(pos_[i]);
+  return e;
+}
+
+}  // namespace demcal::dem

@@ -1,0 +1,196 @@
+#pragma once
+// The DEM system: rigid bodies made of member spheres (a plain sphere is a body of one member), walls
+// with prescribed motion, and the time-step loop. Bodies are stored as structure of arrays; member
+// contacts are found with a cell list and a skin; contact forces are written per contact and gathered
+// per body in a fixed order, so results do not depend on the thread count.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "dem/clump_template.hpp"
+#include "dem/contact_law.hpp"
+#include "dem/material.hpp"
+#include "dem/restitution.hpp"
+#include "dem/wall.hpp"
+
+namespace demcal::dem {
+
+enum class RollingModel { kNone, kConstantTorque, kElasticPlastic };
+// Lever arm of the constant rolling torque. kAcrossSpin: distance from the centre of mass to the contact
+// point measured perpendicular to the body's spin axis, which equals EDEM's R_i for a sphere and is the
+// rolling radius of a cylinder whatever member touches; kCentreOfMass: EDEM's literal R_i = |x_c - x_cm|.
+enum class RollingArm { kAcrossSpin, kCentreOfMass };
+
+struct SystemSettings {
+  Vec3 gravity{0, 0, -9.81};
+  double timestep = 0;            // s; 0 = rayleigh_fraction * Rayleigh time of the smallest sphere
+  double rayleigh_fraction = 0.2;
+  double max_rayleigh_fraction = 0.5;  // larger steps are refused unless force_timestep
+  bool force_timestep = false;
+  double skin = 0;                // m; 0 = 0.5 * smallest member radius, at least 0.1 mm... see skin()
+  RollingModel rolling = RollingModel::kConstantTorque;
+  RollingArm rolling_arm = RollingArm::kAcrossSpin;
+  RestitutionModel restitution_model = RestitutionModel::kExactHertz;
+  // Bodies outside this box stop the run with an error (escaped or blown up). Empty box = no check.
+  Vec3 domain_lo{0, 0, 0}, domain_hi{0, 0, 0};
+  int threads = 1;
+  int check_every = 100;          // steps between blow-up checks
+};
+
+class SimulationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Optional per-body force field (air drag, buoyancy, ...), added to gravity every step.
+class BodyForceField {
+ public:
+  virtual ~BodyForceField() = default;
+  // Adds to force/torque of body i. Called in parallel over bodies: must not touch shared state.
+  virtual void apply(int body, const class System& s, Vec3& force, Vec3& torque) const = 0;
+};
+
+class System {
+ public:
+  System(MaterialTable materials, SystemSettings settings);
+  ~System();
+  System(const System&) = delete;
+  System& operator=(const System&) = delete;
+
+  // --- set-up ---
+  int add_template(ClumpTemplate t);
+  const ClumpTemplate& body_template(int id) const { return templates_.at(id); }
+  int add_body(int template_id, int material, const Vec3& position, const Quat& orientation = Quat::Identity(),
+               const Vec3& velocity = Vec3::Zero(), const Vec3& angular_velocity = Vec3::Zero());
+  int add_wall(Wall w);
+  Wall& wall(int i) { return walls_.at(i); }
+  const Wall& wall(int i) const { return walls_.at(i); }
+  int num_walls() const { return static_cast<int>(walls_.size()); }
+  void add_force_field(std::shared_ptr<const BodyForceField> f) { fields_.push_back(std::move(f)); }
+  // Removes bodies for which pred(i) is true (e.g. past a conveyor outlet). Indices of the others shift.
+  void remove_bodies(const std::function<bool(int)>& pred);
+  const MaterialTable& materials() const { return materials_; }
+  SystemSettings& settings() { return settings_; }
+  const SystemSettings& settings() const { return settings_; }
+
+  // --- running ---
+  void step(std::int64_t n = 1);
+  double time() const { return time_; }
+  double dt();  // resolves the step (Rayleigh) on first use
+  std::int64_t steps_done() const { return step_count_; }
+  double rayleigh_time() const;  // of the smallest member sphere with its material
+  double skin() const;
+
+  // --- state ---
+  int num_bodies() const { return static_cast<int>(pos_.size()); }
+  int num_members() const { return static_cast<int>(m_body_.size()); }
+  const Vec3& position(int i) const { return pos_[i]; }
+  const Vec3& velocity(int i) const { return vel_[i]; }
+  Vec3 angular_velocity(int i) const;
+  const Quat& orientation(int i) const { return quat_[i]; }
+  double mass(int i) const { return mass_[i]; }
+  int template_of(int i) const { return tmpl_[i]; }
+  int material_of(int i) const { return mat_[i]; }
+  void set_velocity(int i, const Vec3& v) { vel_[i] = v; }
+  void set_angular_velocity(int i, const Vec3& w);
+  void set_pose(int i, const Vec3& p, const Quat& q);
+  const Vec3& force(int i) const { return force_[i]; }
+  // Members in world coordinates.
+  int member_body(int m) const { return m_body_[m]; }
+  const Vec3& member_position(int m) const { return m_pos_[m]; }
+  double member_radius(int m) const { return m_radius_[m]; }
+  int first_member(int body) const { return b_first_[body]; }
+  int member_count(int body) const { return b_count_[body]; }
+
+  double translational_kinetic_energy() const;
+  double rotational_kinetic_energy() const;
+  double kinetic_energy() const { return translational_kinetic_energy() + rotational_kinetic_energy(); }
+  double gravitational_potential_energy() const;  // relative to the origin, along gravity
+  // Contacts of each body in the last force evaluation (members and walls).
+  int contact_count(int body) const { return b_contacts_[body]; }
+  int wall_contact_count(int body) const { return b_wall_contacts_[body]; }
+  // Total force that bodies exerted on wall w in the last force evaluation.
+  Vec3 wall_force(int w) const { return wall_force_.at(w); }
+  std::int64_t neighbor_rebuilds() const { return rebuilds_; }
+  std::size_t pair_list_size() const { return pairs_.size(); }
+
+  // Parallel loop helper that honours settings().threads.
+  int threads() const { return settings_.threads; }
+
+ private:
+  struct Impl;
+  friend struct Impl;
+  void initialize();
+  void rebuild();
+  void compute_forces();
+  void check_state() const;
+  void update_members();
+  void kick(double h);
+  void drift(double h);
+  double max_member_displacement() const;
+
+  MaterialTable materials_;
+  SystemSettings settings_;
+  std::vector<ClumpTemplate> templates_;
+  std::vector<Wall> walls_;
+  std::vector<std::shared_ptr<const BodyForceField>> fields_;
+
+  // Bodies (structure of arrays).
+  std::vector<Vec3> pos_, vel_, angmom_, force_, torque_, rolling_torque_;
+
+  std::vector<Quat> quat_;
+  std::vector<double> mass_;
+  std::vector<Vec3> inertia_;  // principal, body frame
+  std::vector<int> tmpl_, mat_, b_first_, b_count_, b_contacts_, b_wall_contacts_;
+  std::vector<char> b_isotropic_;
+
+  // Members.
+  std::vector<int> m_body_;
+  std::vector<double> m_radius_;
+  std::vector<Vec3> m_offset_;      // body frame
+  std::vector<Vec3> m_pos_, m_pos_at_build_;
+  std::vector<Vec3> m_arm_;         // world offset from the body's centre of mass
+
+  // Member pairs (half list, sorted by body pair then members).
+  struct Pair {
+    int a, b;          // members, body(a) < body(b)
+    ContactHistory history;
+  };
+  std::vector<Pair> pairs_;
+  std::vector<int> group_start_;   // pairs [group_start_[g], group_start_[g+1]) share a body pair
+  struct PairState {
+    Vec3 normal;
+    double overlap, stiffness, share;
+    Vec3 force_on_a, point;
+    Vec3 rolling_a, rolling_b, elastic_rolling_a;
+  };
+  std::vector<PairState> pair_state_;
+  // Per body: the pairs it takes part in (CSR), as pair index * 2 + (is_b).
+  std::vector<int> body_pair_start_, body_pair_list_;
+
+  // Wall contacts: fixed slots per member.
+  static constexpr int kWallSlots = 6;
+  struct WallSlot {
+    int wall = -1, feature = -1;
+    ContactHistory history;
+    Vec3 force{0, 0, 0};
+  };
+  std::vector<WallSlot> wall_slots_;        // num_members * kWallSlots
+  std::vector<std::uint64_t> b_wall_mask_;  // candidate walls per body
+  std::vector<Vec3> wall_force_;
+  std::vector<double> wall_extent_;
+  double wall_moved_ = 0;
+
+  // Coefficients per material pair (na * na).
+  std::vector<PairCoefficients> coeffs_;
+  std::unique_ptr<Impl> impl_;
+
+  double dt_ = 0, time_ = 0, skin_ = 0;
+  std::int64_t step_count_ = 0, rebuilds_ = 0;
+  bool initialized_ = false, needs_rebuild_ = true;
+};
+
+}  // namespace demcal::dem
