@@ -1,0 +1,142 @@
+// Rigid multi-sphere bodies against theory: flat landing restitution whatever the member count,
+// rolling distance under constant-torque resistance, torque-free rotation, determinism across threads.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "dem/stem_model.hpp"
+#include "physics_fixtures.hpp"
+
+using namespace demcal::dem;
+using namespace demcal::dem::testing;
+
+namespace {
+
+// Horizontal stem piece (axis along world x) released at `height` of its lowest point above the floor.
+double flat_landing_restitution(StemResolution res, double e, double timestep) {
+  PairProperties p;
+  p.restitution = e;
+  p.static_friction = 0.0;
+  p.rolling_friction = 0.0;
+  SystemSettings st;
+  st.timestep = timestep;
+  System s(stem_steel_table(p), st);
+  add_floor(s);
+  const ClumpTemplate stem = make_stem(stem_preset(res, 7e-3, 15e-3));
+  const int t = s.add_template(stem);
+  const Quat axis_along_x(Eigen::AngleAxisd(kPi / 2, Vec3::UnitY()));
+  double lowest = 0;
+  for (const auto& m : stem.members) lowest = std::min(lowest, (axis_along_x * m.offset).z() - m.radius);
+  const double gap = 1e-4;
+  s.add_body(t, 0, Vec3(0, 0, -lowest + gap), axis_along_x, Vec3(0, 0, -1.0));
+  bool touched = false;
+  double v_in = 0;
+  for (int i = 0; i < 400000; ++i) {
+    const double v_before = s.velocity(0).z();
+    s.step();
+    if (!touched && s.contact_count(0) > 0) {
+      touched = true;
+      v_in = -v_before;
+    }
+    if (touched && s.contact_count(0) == 0) break;
+  }
+  REQUIRE(touched);
+  return s.velocity(0).z() / v_in;
+}
+
+}  // namespace
+
+TEST_CASE("a stem landing flat on many members rebounds with the set restitution", "[dem][clump]") {
+  // Every member contact damps with its stiffness share of the body mass; damping each with the whole
+  // mass would over-damp by sqrt(number of contacts) and a fine stem would hardly rebound.
+  for (auto res : {StemResolution::chain, StemResolution::coarse, StemResolution::medium, StemResolution::fine}) {
+    for (double e : {0.321, 0.7}) {
+      INFO("resolution " << to_string(res) << ", e = " << e);
+      const double measured = flat_landing_restitution(res, e, 2e-7);
+      CHECK(measured == Approx(e).epsilon(0.05));
+    }
+  }
+}
+
+TEST_CASE("torque-free rotation of an asymmetric clump conserves energy and angular momentum", "[dem][clump]") {
+  PairProperties p;
+  SystemSettings st;
+  st.gravity = Vec3::Zero();
+  st.timestep = 1e-5;
+  System s(stem_steel_table(p), st);
+  const int t = s.add_template(make_stem(stem_preset(StemResolution::coarse, 7e-3, 20e-3)));
+  // Spin mostly about the intermediate-free axis pair with a tumble component.
+  s.add_body(t, 0, Vec3::Zero(), Quat::Identity(), Vec3::Zero(), Vec3(3.0, 0.5, 20.0));
+  const double e0 = s.rotational_kinetic_energy();
+  const Quat q0 = s.orientation(0);
+  auto angmom = [&] {
+    const Vec3 w = s.angular_velocity(0);
+    const Vec3 wb = s.orientation(0).conjugate() * w;
+    const Vec3 I = s.body_template(0).principal_inertia;
+    return Vec3(s.orientation(0) * Vec3(I.x() * wb.x(), I.y() * wb.y(), I.z() * wb.z()));
+  };
+  const Vec3 l0 = angmom();
+  s.step(20000);
+  CHECK(s.rotational_kinetic_energy() == Approx(e0).epsilon(1e-4));
+  CHECK((angmom() - l0).norm() < 1e-9 * l0.norm());
+  CHECK(s.orientation(0).angularDistance(q0) > 0.1);  // it did rotate
+}
+
+TEST_CASE("a rolling cylinder stops where the energy balance says", "[dem][clump][rolling]") {
+  // Constant-torque resistance dissipates mu_r Fn per unit distance rolled:
+  // L = v^2 (1 + I/(m R^2)) / (2 mu_r g).
+  const double mu_r = 0.05, v0 = 0.2;
+  PairProperties p;
+  p.restitution = 0.3;
+  p.static_friction = 0.6;
+  p.rolling_friction = mu_r;
+  SystemSettings st;
+  System s(stem_steel_table(p), st);
+  add_floor(s);
+  const ClumpTemplate stem = make_stem(stem_preset(StemResolution::fine, 7e-3, 15e-3));
+  const int t = s.add_template(stem);
+  const Quat axis_along_y(Eigen::AngleAxisd(kPi / 2, Vec3::UnitX()));
+  const double radius = 3.5e-3;
+  s.add_body(t, 0, Vec3(0, 0, radius - 2e-6), axis_along_y);
+  s.step(3000);  // settle onto the skin
+  const double x0 = s.position(0).x();
+  s.set_velocity(0, Vec3(v0, 0, 0));
+  s.set_angular_velocity(0, Vec3(0, v0 / radius, 0));
+  int still = 0;
+  while (s.time() < 5.0 && still < 200) {
+    s.step(10);
+    still = s.velocity(0).norm() < 1e-4 ? still + 1 : 0;
+  }
+  const double I = stem.principal_inertia.z();  // about the cylinder axis
+  const double m = stem.mass;
+  const double theory = v0 * v0 * (1 + I / (m * radius * radius)) / (2 * mu_r * 9.81);
+  CHECK(s.position(0).x() - x0 == Approx(theory).epsilon(0.05));
+}
+
+TEST_CASE("one and two threads give identical trajectories", "[dem][threads]") {
+  auto run = [](int threads) {
+    PairProperties p;
+    p.restitution = 0.3;
+    p.static_friction = 0.5;
+    p.rolling_friction = 0.05;
+    SystemSettings st;
+    st.threads = threads;
+    System s(stem_steel_table(p), st);
+    add_floor(s);
+    const int t = s.add_template(make_stem(stem_preset(StemResolution::coarse, 7e-3, 10e-3)));
+    const int ball = s.add_template(sphere_template(1.5e-3, 615.0));
+    for (int i = 0; i < 40; ++i) {
+      const Vec3 pos(0.004 * (i % 4), 0.004 * ((i / 4) % 3), 0.006 + 0.009 * (i / 12));
+      const Quat q(Eigen::AngleAxisd(0.7 * i, Vec3(1, 2, 3).normalized()));
+      s.add_body(i % 3 == 0 ? ball : t, 0, pos, q, Vec3(0.01 * (i % 5), 0, -0.2));
+    }
+    s.step(4000);
+    std::vector<double> state;
+    for (int i = 0; i < s.num_bodies(); ++i)
+      for (int k = 0; k < 3; ++k) state.push_back(s.position(i)[k]), state.push_back(s.angular_velocity(i)[k]);
+    return state;
+  };
+  const auto one = run(1);
+  const auto two = run(2);
+  REQUIRE(one.size() == two.size());
+  for (size_t i = 0; i < one.size(); ++i) CHECK(one[i] == two[i]);
+}
