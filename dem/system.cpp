@@ -108,11 +108,17 @@ struct System::Impl {
     }
     // Pass 2: each contact damps with its stiffness share of the body-pair mass, so that n simultaneous
     // contacts between two rigid bodies damp like one contact of the summed stiffness.
+    if (ng == np) {
 #pragma omp parallel for schedule(static) num_threads(s.settings_.threads)
-    for (int g = 0; g < ng; ++g) {
-      double sum = 0;
-      for (int p = s.group_start_[g]; p < s.group_start_[g + 1]; ++p) sum += st[p].stiffness;
-      for (int p = s.group_start_[g]; p < s.group_start_[g + 1]; ++p) st[p].share = sum > 0 ? st[p].stiffness / sum : 0;
+      for (int p = 0; p < np; ++p) st[p].share = 1.0;
+    } else {
+#pragma omp parallel for schedule(static) num_threads(s.settings_.threads)
+      for (int g = 0; g < ng; ++g) {
+        double sum = 0;
+        for (int p = s.group_start_[g]; p < s.group_start_[g + 1]; ++p) sum += st[p].stiffness;
+        for (int p = s.group_start_[g]; p < s.group_start_[g + 1]; ++p)
+          st[p].share = sum > 0 ? st[p].stiffness / sum : 0;
+      }
     }
     // Pass 3: forces.
     const Impl& impl = *s.impl_;
@@ -130,7 +136,7 @@ struct System::Impl {
       const int ba = s.m_body_[pr.a], bb = s.m_body_[pr.b];
       const double ra = s.m_radius_[pr.a], rb = s.m_radius_[pr.b];
       const Vec3 point = s.m_pos_[pr.b] + ps.normal * (rb - 0.5 * ps.overlap);
-      const Vec3 wa = s.angular_velocity(ba), wb = s.angular_velocity(bb);
+      const Vec3 wa = s.omega_[ba], wb = s.omega_[bb];
       const Vec3 arm_a = point - s.pos_[ba], arm_b = point - s.pos_[bb];
       ContactInput in;
       in.overlap = ps.overlap;
@@ -230,7 +236,7 @@ struct System::Impl {
         std::fill(stiffness_sum.begin(), stiffness_sum.end(), 0.0);
         for (const Touch& t : touches) stiffness_sum[t.wall] += t.stiffness;
         Vec3 f = Vec3::Zero(), tq = Vec3::Zero(), tr = Vec3::Zero();
-        const Vec3 wi = s.angular_velocity(i);
+        const Vec3 wi = s.omega_[i];
         size_t next = 0;
         for (int m = m0; m < m1; ++m) {
           WallSlot* slots = &s.wall_slots_[static_cast<size_t>(m) * kWallSlots];
@@ -661,20 +667,24 @@ void System::rebuild() {
       body_pair_list_[fill[m_body_[pairs_[p].b]]++] = static_cast<int>(p) * 2 + 1;
     }
   }
-  // Candidate walls per body: the body's bounding sphere, grown by the skin, meets the wall's box.
+  // Candidate walls per body: the wall comes within the skin of the body's bounding sphere (the
+  // geometry's own query, so an infinite plane is a candidate only for bodies near it).
   const int nw = num_walls();
-#pragma omp parallel for schedule(static) num_threads(settings_.threads)
-  for (int i = 0; i < nb; ++i) {
-    std::uint64_t mask = 0;
-    const double reach = templates_[tmpl_[i]].bounding_radius + skin_;
-    for (int w = 0; w < nw; ++w) {
-      const Wall& wall = walls_[w];
-      const Aabb box = wall.geometry().bounds();
-      const Vec3 local = wall.to_local(pos_[i]);
-      const Vec3 nearest = local.cwiseMax(box.lo).cwiseMin(box.hi);
-      if ((local - nearest).squaredNorm() <= reach * reach) mask |= (std::uint64_t{1} << w);
+#pragma omp parallel num_threads(settings_.threads)
+  {
+    std::vector<WallHit> hits;
+#pragma omp for schedule(static)
+    for (int i = 0; i < nb; ++i) {
+      std::uint64_t mask = 0;
+      const double reach = templates_[tmpl_[i]].bounding_radius;
+      for (int w = 0; w < nw; ++w) {
+        const Wall& wall = walls_[w];
+        hits.clear();
+        wall.geometry().query(wall.to_local(pos_[i]), reach, skin_, hits);
+        if (!hits.empty()) mask |= (std::uint64_t{1} << w);
+      }
+      b_wall_mask_[i] = mask;
     }
-    b_wall_mask_[i] = mask;
   }
   m_pos_at_build_ = m_pos_;
   wall_moved_ = 0;
@@ -684,8 +694,10 @@ void System::rebuild() {
 void System::compute_forces() {
   const int nb = num_bodies();
   const Vec3 g = settings_.gravity;
+  omega_.resize(nb);
 #pragma omp parallel for schedule(static) num_threads(settings_.threads)
   for (int i = 0; i < nb; ++i) {
+    omega_[i] = angular_velocity(i);
     force_[i] = mass_[i] * g;
     torque_[i].setZero();
     rolling_torque_[i].setZero();

@@ -140,6 +140,7 @@ class System {
 
   // Bodies (structure of arrays).
   std::vector<Vec3> pos_, vel_, angmom_, force_, torque_, rolling_torque_;
+  std::vector<Vec3> omega_;  // angular velocity at the force evaluation, computed once per step
 
   std::vector<Quat> quat_;
   std::vector<double> mass_;

@@ -106,7 +106,7 @@ std::map<std::string, ObservableSummary> summarise(const std::vector<RigResult>&
 }
 
 ReplicateSummary run_replicates(const Config& cfg, std::uint64_t seed, int replicates, int threads,
-                                const ProgressCallback& progress) {
+                                const ProgressCallback& progress, const std::string& vtk_dir) {
   if (replicates < 1)
     throw std::invalid_argument("run_replicates: replicates must be at least 1, got " +
                                 std::to_string(replicates));
@@ -134,6 +134,7 @@ ReplicateSummary run_replicates(const Config& cfg, std::uint64_t seed, int repli
         RunContext context;
         context.seed = summary.seeds[i];
         context.threads = 1;
+        if (!vtk_dir.empty()) context.vtk_dir = vtk_dir + "/replicate-" + std::to_string(i);
         summary.replicates[i] = rig(copy, context);
       } catch (...) {
         errors[i] = std::current_exception();

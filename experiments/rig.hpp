@@ -66,8 +66,9 @@ using ProgressCallback = std::function<void(int done, int total)>;
 // with seed derive_seed(seed, i); `threads` replicates run at once (<= 0: all available cores). The
 // summary is gathered in replicate order, so it does not depend on `threads`. The first failing
 // replicate's exception (lowest index) is rethrown once all have finished.
+// With a non-empty `vtk_dir`, replicate i writes its snapshots to vtk_dir/replicate-<i>.
 ReplicateSummary run_replicates(const Config& cfg, std::uint64_t seed, int replicates, int threads,
-                                const ProgressCallback& progress = {});
+                                const ProgressCallback& progress = {}, const std::string& vtk_dir = "");
 
 // Per-observable statistics over replicate results (an observable missing from some replicates counts
 // as invalid there).

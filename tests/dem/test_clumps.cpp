@@ -81,9 +81,11 @@ TEST_CASE("torque-free rotation of an asymmetric clump conserves energy and angu
   CHECK(s.orientation(0).angularDistance(q0) > 0.1);  // it did rotate
 }
 
-TEST_CASE("a rolling cylinder stops where the energy balance says", "[dem][clump][rolling]") {
-  // Constant-torque resistance dissipates mu_r Fn per unit distance rolled:
-  // L = v^2 (1 + I/(m R^2)) / (2 mu_r g).
+namespace {
+
+// Rolling distance on a flat plate from rolling without slip at v0, over the energy-balance distance
+// L = v0^2 (1 + I/(m R^2)) / (2 mu_r g) of a solid cylinder under constant-torque resistance.
+double rolled_over_energy_balance(StemResolution res) {
   const double mu_r = 0.05, v0 = 0.2;
   PairProperties p;
   p.restitution = 0.3;
@@ -92,7 +94,7 @@ TEST_CASE("a rolling cylinder stops where the energy balance says", "[dem][clump
   SystemSettings st;
   System s(stem_steel_table(p), st);
   add_floor(s);
-  const ClumpTemplate stem = make_stem(stem_preset(StemResolution::fine, 7e-3, 15e-3));
+  const ClumpTemplate stem = make_stem(stem_preset(res, 7e-3, 15e-3));
   const int t = s.add_template(stem);
   const Quat axis_along_y(Eigen::AngleAxisd(kPi / 2, Vec3::UnitX()));
   const double radius = 3.5e-3;
@@ -107,9 +109,22 @@ TEST_CASE("a rolling cylinder stops where the energy balance says", "[dem][clump
     still = s.velocity(0).norm() < 1e-4 ? still + 1 : 0;
   }
   const double I = stem.principal_inertia.z();  // about the cylinder axis
-  const double m = stem.mass;
-  const double theory = v0 * v0 * (1 + I / (m * radius * radius)) / (2 * mu_r * 9.81);
-  CHECK(s.position(0).x() - x0 == Approx(theory).epsilon(0.05));
+  const double theory = v0 * v0 * (1 + I / (stem.mass * radius * radius)) / (2 * mu_r * 9.81);
+  return (s.position(0).x() - x0) / theory;
+}
+
+}  // namespace
+
+TEST_CASE("a rolling cylinder stops where the energy balance says", "[dem][clump][rolling]") {
+  // The chain's envelope is exactly round (spheres of the stem's radius on its axis): the only loss
+  // is the rolling torque, so the energy balance must hold.
+  CHECK(rolled_over_energy_balance(StemResolution::chain) == Approx(1.0).epsilon(0.05));
+  // A skin of small spheres is not round: each hand-over of the load from one ring of skin spheres to
+  // the next is a small impact. With the ring phases spread the fine skin still rolls most of the way;
+  // the coarse skin stops near half of it (measured 0.86 and 0.52 of the balance).
+  const double fine = rolled_over_energy_balance(StemResolution::fine);
+  CHECK(fine < 1.0);
+  CHECK(fine > 0.8);
 }
 
 TEST_CASE("one and two threads give identical trajectories", "[dem][threads]") {
