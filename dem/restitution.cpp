@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -16,7 +17,8 @@ double integrate_impact(double beta_abs) {
   const double c = std::sqrt(5.0) * beta_abs;
   auto accel = [c](double x, double v) {
     if (x <= 0) return 0.0;
-    const double f = -std::pow(x, 1.5) - c * std::pow(x, 0.25) * v;
+    const double sx = std::sqrt(x);
+    const double f = -x * sx - c * std::sqrt(sx) * v;
     return std::min(f, 0.0);  // no attraction
   };
   double x = 0, v = 1;
@@ -68,6 +70,20 @@ double damping_for_restitution(double e, RestitutionModel model) {
     const double l = std::log(e);
     return -l / std::sqrt(l * l + M_PI * M_PI);
   }
+  // Calibration loops ask for the same few values over and over.
+  static std::mutex cache_mutex;
+  static std::map<double, double> cache;
+  {
+    std::lock_guard lock(cache_mutex);
+    if (auto it = cache.find(e); it != cache.end()) return it->second;
+  }
+  const double beta = exact_damping_for_restitution(e);
+  std::lock_guard lock(cache_mutex);
+  cache.emplace(e, beta);
+  return beta;
+}
+
+double exact_damping_for_restitution(double e) {
   const Table& t = table();
   // Bracket in the table, then refine by bisection on the exact solution.
   auto it = std::lower_bound(t.e.rbegin(), t.e.rend(), e);  // e ascending when reversed

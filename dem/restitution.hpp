@@ -17,5 +17,7 @@ enum class RestitutionModel {
 double hertz_restitution_for_damping(double beta_abs);
 // |beta| that gives restitution e in (0, 1]; e = 1 gives 0.
 double damping_for_restitution(double e, RestitutionModel model);
+// The exact map, without the cache of damping_for_restitution.
+double exact_damping_for_restitution(double e);
 
 }  // namespace demcal::dem
