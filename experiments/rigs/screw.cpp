@@ -1,0 +1,395 @@
+#include "experiments/rigs/screw.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "dem/geometry/triangle_mesh.hpp"
+#include "dem/io/vtk.hpp"
+#include "dem/system.hpp"
+#include "dem/timestep.hpp"
+#include "experiments/rigs/particle_factory.hpp"
+#include "experiments/rigs/screw_feed.hpp"
+#include "experiments/rigs/screw_flow.hpp"
+#include "experiments/rigs/screw_geometry.hpp"
+#include "experiments/scene.hpp"
+
+namespace demcal::experiments {
+namespace {
+
+using dem::Vec3;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct ScrewSettings {
+  ScrewConveyorGeometry geometry;
+  std::string tube_material, screw_material;
+  double speed_rpm = 0;
+  double duration = 0, steady_after = 0, flow_bin = 0;
+  double outlet_margin = 0;
+  double fill_ratio = 0, bulk_solid_fraction = 0;
+  bool prefill = true;
+  ScrewFeedSettings feed;  // target mass filled in once the stem density is known
+  double piece_length = 0;
+  double check_interval = 0, vtk_interval = 0;
+};
+
+ScrewSettings read_settings(const Config& cfg) {
+  const Range length{1e-4, 10.0, "a length in m"};
+  const Range duration{1e-4, 1e3, "a simulated time in s"};
+  ScrewSettings s;
+  dem::ScrewSpec& a = s.geometry.auger;
+  a.blade_outer_diameter = cfg.get_double("rig.blade_outer_diameter", 0.080, length);
+  a.shaft_diameter = cfg.get_double("rig.shaft_diameter", 0.032, length);
+  a.pitch = cfg.get_double("rig.pitch", 0.080, length);
+  a.blade_thickness = cfg.get_double("rig.blade_thickness", 0.0035, length);
+  a.right_handed = cfg.get_bool("rig.right_handed", true);
+  a.segments_per_turn =
+      static_cast<int>(cfg.get_int("rig.segments_per_turn", 48, Range{8, 1e4, "a segment count >= 8"}));
+  a.radial_segments =
+      static_cast<int>(cfg.get_int("rig.radial_segments", 3, Range{1, 1e3, "a segment count >= 1"}));
+  s.geometry.phase =
+      cfg.get_double("rig.phase_deg", 0.0, Range{-360, 360, "an angle in degrees"}) * dem::kPi / 180;
+  s.geometry.tube_diameter = cfg.get_double("rig.tube_diameter", 0.086, length);
+  s.geometry.tube_length = cfg.get_double("rig.tube_length", 0.240, length);
+  s.geometry.inlet_length = cfg.get_double("rig.inlet_length", a.pitch, length);
+  s.tube_material = cfg.get_string("rig.tube_material", "steel");
+  s.screw_material = cfg.get_string("rig.screw_material", "steel");
+  s.speed_rpm = cfg.get_double("rig.speed_rpm", 60.0, Range{-1e4, 1e4, "a speed in rpm"});
+  s.steady_after = cfg.get_double("rig.steady_after_s", 1.0, Range{0.0, 1e3, "a time in s >= 0"});
+  // The outlet flow pulses once per turn (the blade's end sweeps the last compartment out), so the
+  // steady window is a whole number of turns unless the run length is given outright.
+  const auto fail = [&cfg](const std::string& what) { throw ConfigError(cfg.origin() + ": " + what); };
+  if (cfg.has("rig.duration_s") && cfg.has("rig.window_turns"))
+    fail("rig.duration_s and rig.window_turns: give one of them, not both");
+  if (cfg.has("rig.duration_s")) {
+    s.duration = cfg.get_double("rig.duration_s", duration);
+  } else {
+    const double turns = cfg.get_double("rig.window_turns", 1.0, Range{1e-3, 1e4, "a number of turns > 0"});
+    if (s.speed_rpm == 0) fail("rig.speed_rpm = 0: give the run length as rig.duration_s (there are no turns)");
+    s.duration = s.steady_after + turns * 60.0 / std::abs(s.speed_rpm);
+  }
+  s.flow_bin = cfg.get_double("rig.flow_bin_s", 0.25, duration);
+  s.outlet_margin = cfg.get_double("rig.outlet_margin", 0.01, Range{0.0, 1.0, "a distance in m >= 0"});
+  s.fill_ratio = cfg.get_double("rig.fill_ratio", 0.3, Range{0.0, 2.0, "a fill ratio in [0, 2]"});
+  s.bulk_solid_fraction =
+      cfg.get_double("rig.bulk_solid_fraction", 0.5, Range{0.05, 0.9, "a solid fraction in [0.05, 0.9]"});
+  s.prefill = cfg.get_bool("rig.prefill", true);
+  s.feed.rate_cap = cfg.get_double("rig.feed_rate_kg_s", 0.0, Range{0.0, 1e3, "a mass rate in kg/s >= 0"});
+  s.feed.interval = cfg.get_double("rig.feed_interval_s", 0.05, duration);
+  s.feed.max_pieces_per_feed =
+      static_cast<int>(cfg.get_int("rig.max_pieces_per_feed", 20, Range{1, 1e6, "a count >= 1"}));
+  s.feed.attempts = static_cast<int>(cfg.get_int("rig.feed_attempts", 200, Range{1, 1e6, "a count >= 1"}));
+  s.feed.clearance = cfg.get_double("rig.feed_clearance", 0.0005, Range{0.0, 0.1, "a gap in m >= 0"});
+  s.feed.z_min = cfg.get_double("rig.feed_min_height", 0.0, Range{-1.0, 1.0, "a height above the axis in m"});
+  s.piece_length = cfg.get_double("rig.piece_length", 0.0, Range{0.0, 1.0, "a length in m (0 = mixture)"});
+  s.check_interval = cfg.get_double("rig.check_interval_s", 0.002, Range{1e-6, 10.0, "a time in s"});
+  s.vtk_interval = cfg.get_double("rig.vtk_interval_s", 0.05, Range{1e-5, 100.0, "a time in s"});
+
+  if (!(s.steady_after < s.duration)) fail("rig.steady_after_s must be below rig.duration_s");
+  if (!(s.geometry.tube_diameter > a.blade_outer_diameter))
+    fail("rig.tube_diameter must exceed rig.blade_outer_diameter (the blade turns inside the tube)");
+  if (!(a.blade_outer_diameter > a.shaft_diameter))
+    fail("rig.blade_outer_diameter must exceed rig.shaft_diameter");
+  if (!(a.blade_thickness < a.pitch)) fail("rig.blade_thickness must be below rig.pitch");
+  if (!(s.geometry.inlet_length < s.geometry.tube_length))
+    fail("rig.inlet_length must be shorter than rig.tube_length");
+  if (!(s.feed.z_min < 0.5 * s.geometry.tube_diameter))
+    fail("rig.feed_min_height must lie below the top of the tube (rig.tube_diameter / 2)");
+  return s;
+}
+
+int material_index(const Scene& scene, const Config& cfg, const std::string& key, const std::string& name) {
+  try {
+    return scene.material(name);
+  } catch (const std::out_of_range&) {
+    throw ConfigError(cfg.origin() + ": " + key + " = '" + name + "': no such material under [materials]");
+  }
+}
+
+// ParaView time series: member spheres, tube and auger.
+class Snapshots {
+ public:
+  Snapshots(std::string dir, double interval) : dir_(std::move(dir)), interval_(interval) {}
+  bool due(double t) const { return !dir_.empty() && t >= next_ - 1e-12; }
+
+  void write(const dem::System& sys, const std::vector<int>& walls) {
+    const std::string tag = std::to_string(count_++);
+    std::vector<Vec3> centres;
+    std::vector<double> radii, body;
+    for (int m = 0; m < sys.num_members(); ++m) {
+      centres.push_back(sys.member_position(m));
+      radii.push_back(sys.member_radius(m));
+      body.push_back(sys.member_body(m));
+    }
+    const std::string spheres = "screw_spheres_" + tag + ".vtp";
+    dem::write_spheres_vtp(dir_ + "/" + spheres, centres, radii, {{"body_id", body}});
+    entries_.push_back({sys.time(), spheres, 0});
+    int part = 1;
+    for (const int w : walls) {
+      std::vector<Vec3> vertices;
+      std::vector<std::array<int, 3>> triangles;
+      sys.wall(w).geometry().triangulate(vertices, triangles);
+      for (Vec3& v : vertices) v = sys.wall(w).to_world(v);
+      const std::string file = "screw_" + sys.wall(w).name() + "_" + tag + ".vtp";
+      dem::write_mesh_vtp(dir_ + "/" + file, vertices, triangles);
+      entries_.push_back({sys.time(), file, part++});
+    }
+    dem::write_pvd(dir_ + "/screw.pvd", entries_);
+    next_ = sys.time() + interval_;
+  }
+
+ private:
+  std::string dir_;
+  double interval_;
+  double next_ = 0;
+  int count_ = 0;
+  std::vector<dem::PvdEntry> entries_;
+};
+
+class ScrewRun {
+ public:
+  ScrewRun(const Config& cfg, const RunContext& ctx)
+      : ctx_(ctx),
+        scene_(read_scene(cfg, std::max(1, ctx.threads))),
+        s_(read_settings(cfg)),
+        rng_(ctx.seed),
+        meter_(s_.flow_bin),
+        snapshots_(ctx.vtk_dir, s_.vtk_interval) {
+    const int tube_material = material_index(scene_, cfg, "rig.tube_material", s_.tube_material);
+    const int screw_material = material_index(scene_, cfg, "rig.screw_material", s_.screw_material);
+    stem_material_ = scene_.material(scene_.particle.material);
+    // `rig.name` names this rig and `replicates`/`seed` steer the replicate harness; none is a setting.
+    cfg.mark_used("rig.name");
+    cfg.mark_used("replicates");
+    cfg.mark_used("seed");
+    cfg.require_all_used();
+    if (s_.piece_length > 0) {
+      scene_.particle.population.lengths = {s_.piece_length};
+      scene_.particle.population.weights = {1.0};
+    }
+
+    const ScrewConveyorGeometry& g = s_.geometry;
+    dem::SystemSettings settings = scene_.settings;
+    // Far outside the tube: a body there has blown up (discharged pieces are removed long before).
+    settings.domain_lo = Vec3(-0.1, -0.5, -0.5);
+    settings.domain_hi = Vec3(g.tube_length + 0.5, 0.5, 0.5);
+    sys_ = std::make_unique<dem::System>(scene_.materials, settings);
+    walls_ = add_screw_walls(*sys_, g, tube_material, screw_material);
+    factory_ = std::make_unique<ParticleFactory>(*sys_, scene_.particle, stem_material_);
+    make_all_templates();
+    rayleigh_time_ = stem_rayleigh_time();
+    // With no body in it yet the engine would take the Rayleigh time of every template in every
+    // material, steel included (24 times shorter); the walls are rigid, so only the stem counts.
+    dem::SystemSettings& engine = sys_->settings();
+    if (engine.timestep <= 0) {
+      engine.timestep = engine.rayleigh_fraction * rayleigh_time_;
+      engine.force_timestep = true;
+    }
+
+    ScrewFeedSettings feed = s_.feed;
+    feed.x_min = 0.0;
+    feed.x_max = g.inlet_length;
+    feed.tube_radius = g.tube_radius();
+    const double density = scene_.materials[stem_material_].density;
+    feed.target_mass = s_.fill_ratio * s_.bulk_solid_fraction * density * g.free_volume(0.0, g.inlet_length);
+    feeder_ = std::make_unique<ScrewFeeder>(*sys_, *factory_, stem_material_, walls_.auger, feed);
+    plug_flow_ = s_.fill_ratio * s_.bulk_solid_fraction * density * g.swept_volume_per_turn() *
+                 std::abs(s_.speed_rpm) / 60.0;
+  }
+
+  RigResult run() {
+    const auto start = std::chrono::steady_clock::now();
+    set_screw_speed(*sys_, walls_, s_.geometry, s_.speed_rpm);
+    const double dt = sys_->dt();
+    const auto per_check = std::max<std::int64_t>(1, std::llround(s_.check_interval / dt));
+    const auto total = std::max<std::int64_t>(1, std::llround(s_.duration / dt));
+    if (s_.prefill) prefill();
+    feed();
+    while (sys_->steps_done() < total) {
+      if (snapshots_.due(sys_->time())) snapshots_.write(*sys_, {walls_.tube, walls_.auger});
+      sys_->step(std::min(per_check, total - sys_->steps_done()));
+      discharge();
+      feed();
+      sample_inlet();
+      if (ctx_.progress) ctx_.progress(static_cast<double>(sys_->steps_done()) / static_cast<double>(total));
+    }
+    if (!ctx_.vtk_dir.empty()) snapshots_.write(*sys_, {walls_.tube, walls_.auger});
+    RigResult r = measure();
+    r.info["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return r;
+  }
+
+ private:
+  // Every template the factory can draw exists before the time step is chosen (it is set by the
+  // smallest member sphere of the templates when no body exists yet). The draws use their own
+  // generator so that they do not shift the run's random sequence.
+  void make_all_templates() {
+    const dem::StemPopulation& p = scene_.particle.population;
+    const std::size_t classes = p.diameter_cv > 0 ? 3 : 1;  // ParticleFactory's default class count
+    std::size_t drawable = 0;
+    for (const double w : p.weights) drawable += w > 0 ? 1 : 0;
+    std::mt19937_64 warm(ctx_.seed ^ 0x5EED5C12E3ULL);
+    for (int k = 0; k < 10000 && factory_->template_count() < drawable * classes; ++k) factory_->draw(warm);
+  }
+
+  // Of the smallest member sphere of any stem template, in the stem material.
+  double stem_rayleigh_time() const {
+    const dem::Material& m = sys_->materials()[stem_material_];
+    double radius = std::numeric_limits<double>::infinity();
+    // The factory made every template of the system, with ids 0, 1, ...
+    for (std::size_t id = 0; id < factory_->template_count(); ++id)
+      radius = std::min(radius, sys_->body_template(static_cast<int>(id)).min_member_radius());
+    return dem::rayleigh_time(radius, m.density, m.shear_modulus, m.poisson_ratio);
+  }
+
+  // The whole tube at the inlet's fill, so that the run starts near the conveying state instead of
+  // spending the start-up carrying the first material to the outlet.
+  void prefill() {
+    const ScrewConveyorGeometry& g = s_.geometry;
+    const double mass = feeder_->settings().target_mass * g.free_volume(0.0, g.tube_length) /
+                        g.free_volume(0.0, g.inlet_length);
+    const FeedReport f = feeder_->prefill(g.tube_length, mass, rng_);
+    prefill_mass_ = f.mass;
+    if (f.out_of_room)
+      warnings_.push_back("the prefill found room for " + std::to_string(f.mass * 1e3) + " g of the " +
+                          std::to_string(mass * 1e3) + " g asked for (raise rig.feed_attempts)");
+  }
+
+  void feed() {
+    const FeedReport f = feeder_->feed(rng_);
+    if (f.out_of_room && sys_->time() >= s_.steady_after) ++starved_top_ups_;
+  }
+
+  // Pieces past the outlet end (or fallen below the tube there) are weighed and removed.
+  void discharge() {
+    const double end = s_.geometry.tube_length;
+    const double floor = -s_.geometry.tube_radius();
+    const double t = sys_->time();
+    std::vector<char> out(sys_->num_bodies(), 0);
+    for (int i = 0; i < sys_->num_bodies(); ++i) {
+      const Vec3& p = sys_->position(i);
+      if (p.x() > end + s_.outlet_margin || (p.x() > end && p.z() < floor)) {
+        out[i] = 1;
+        meter_.record(t, sys_->mass(i));
+      }
+    }
+    const double before = system_mass();
+    sys_->remove_bodies([&out](int i) { return out[i] != 0; });
+    taken_out_mass_ += before - system_mass();
+  }
+
+  void sample_inlet() {
+    if (sys_->time() <= s_.steady_after) return;
+    inlet_mass_sum_ += feeder_->inlet_mass();
+    ++inlet_samples_;
+  }
+
+  double system_mass() const {
+    double m = 0;
+    for (int i = 0; i < sys_->num_bodies(); ++i) m += sys_->mass(i);
+    return m;
+  }
+
+  RigResult measure() {
+    const double t_end = sys_->time();
+    RigResult r;
+    const double flow = meter_.mean_flow(s_.steady_after, t_end);
+    r.observables["mass_flow_kg_s"] = flow;
+    r.series["mass_flow_kg_s"] = meter_.series(t_end);
+
+    std::vector<double> steady;
+    for (const auto& [t, value] : r.series["mass_flow_kg_s"])
+      if (t - 0.5 * s_.flow_bin >= s_.steady_after - 1e-12 && t + 0.5 * s_.flow_bin <= t_end + 1e-12)
+        steady.push_back(value);
+    double sd = kNaN;
+    if (steady.size() >= 2) {
+      double mean = 0, squares = 0;
+      for (const double v : steady) mean += v;
+      mean /= static_cast<double>(steady.size());
+      for (const double v : steady) squares += (v - mean) * (v - mean);
+      sd = std::sqrt(squares / static_cast<double>(steady.size() - 1));
+    }
+    const double target = feeder_->settings().target_mass;
+    const double inlet_mean = inlet_samples_ > 0 ? inlet_mass_sum_ / inlet_samples_ : kNaN;
+
+    std::vector<std::string> warnings = warnings_;
+    if (flow == 0 && s_.speed_rpm != 0)
+      warnings.push_back(
+          "no mass reached the outlet in the steady window; lengthen rig.duration_s or "
+          "rig.steady_after_s");
+    if (target > 0 && inlet_samples_ > 0 && inlet_mean < 0.9 * target && s_.feed.rate_cap == 0)
+      warnings.push_back("the inlet section held " + std::to_string(100 * inlet_mean / target) +
+                         " % of its target fill in the steady window: the feed is rate-limited (raise "
+                         "rig.max_pieces_per_feed or shorten rig.feed_interval_s) or out of room");
+    if (starved_top_ups_ > 0)
+      warnings.push_back(std::to_string(starved_top_ups_) +
+                         " top-ups in the steady window found no room for a piece in the inlet section");
+
+    const double dt = sys_->dt();
+    r.info["timestep_s"] = dt;
+    r.info["rayleigh_fraction"] = dt / rayleigh_time_;
+    r.info["steps"] = sys_->steps_done();
+    r.info["simulated_time_s"] = t_end;
+    r.info["members_per_piece"] = feeder_->pieces_fed() > 0 ? static_cast<double>(feeder_->members_fed()) /
+                                                                  static_cast<double>(feeder_->pieces_fed())
+                                                            : kNaN;
+    r.info["speed_rpm"] = s_.speed_rpm;
+    r.info["steady_window_s"] = {s_.steady_after, t_end};
+    r.info["mass_flow_bin_std_kg_s"] = std::isfinite(sd) ? nlohmann::json(sd) : nlohmann::json(nullptr);
+    r.info["plug_flow_kg_s"] = plug_flow_;
+    r.info["prefill_mass_kg"] = prefill_mass_;
+    r.info["pieces_fed"] = feeder_->pieces_fed();
+    r.info["mass_fed_kg"] = feeder_->mass_fed();
+    r.info["pieces_discharged"] = meter_.pieces();
+    r.info["mass_discharged_kg"] = meter_.total_mass();
+    r.info["mass_removed_kg"] = taken_out_mass_;
+    r.info["pieces_in_conveyor"] = sys_->num_bodies();
+    r.info["mass_in_conveyor_kg"] = system_mass();
+    r.info["members_in_conveyor"] = sys_->num_members();
+    r.info["inlet_target_mass_kg"] = target;
+    r.info["inlet_mean_mass_kg"] =
+        std::isfinite(inlet_mean) ? nlohmann::json(inlet_mean) : nlohmann::json(nullptr);
+    r.info["neighbor_rebuilds"] = sys_->neighbor_rebuilds();
+    r.info["auger_triangles"] =
+        static_cast<const dem::TriangleMesh&>(sys_->wall(walls_.auger).geometry()).triangle_count();
+    r.info["warnings"] = warnings;
+    return r;
+  }
+
+  const RunContext& ctx_;
+  Scene scene_;
+  ScrewSettings s_;
+  std::mt19937_64 rng_;
+  OutletFlowMeter meter_;
+  Snapshots snapshots_;
+  int stem_material_ = 0;
+  std::unique_ptr<dem::System> sys_;
+  ScrewWalls walls_;
+  std::unique_ptr<ParticleFactory> factory_;
+  std::unique_ptr<ScrewFeeder> feeder_;
+  double plug_flow_ = 0, rayleigh_time_ = 0, prefill_mass_ = 0;
+  std::vector<std::string> warnings_;
+  double taken_out_mass_ = 0;
+  double inlet_mass_sum_ = 0;
+  long inlet_samples_ = 0;
+  int starved_top_ups_ = 0;
+};
+
+}  // namespace
+
+RigResult run_screw(const Config& cfg, const RunContext& ctx) { return ScrewRun(cfg, ctx).run(); }
+
+void register_screw_rig() {
+  static std::once_flag once;
+  std::call_once(once, [] { register_rig("screw", run_screw); });
+}
+
+}  // namespace demcal::experiments
