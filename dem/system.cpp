@@ -87,7 +87,7 @@ struct System::Impl {
     const int nm = s.materials_.size();
     auto& st = s.pair_state_;
     // Pass 1: geometry and normal stiffness of every listed pair.
-#pragma omp parallel for schedule(static) num_threads(s.settings_.threads)
+#pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if(s.settings_.threads > 1)
     for (int p = 0; p < np; ++p) {
       const Pair& pr = s.pairs_[p];
       const Vec3 d = s.m_pos_[pr.a] - s.m_pos_[pr.b];
@@ -109,10 +109,10 @@ struct System::Impl {
     // Pass 2: each contact damps with its stiffness share of the body-pair mass, so that n simultaneous
     // contacts between two rigid bodies damp like one contact of the summed stiffness.
     if (ng == np) {
-#pragma omp parallel for schedule(static) num_threads(s.settings_.threads)
+#pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if(s.settings_.threads > 1)
       for (int p = 0; p < np; ++p) st[p].share = 1.0;
     } else {
-#pragma omp parallel for schedule(static) num_threads(s.settings_.threads)
+#pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if(s.settings_.threads > 1)
       for (int g = 0; g < ng; ++g) {
         double sum = 0;
         for (int p = s.group_start_[g]; p < s.group_start_[g + 1]; ++p) sum += st[p].stiffness;
@@ -125,7 +125,7 @@ struct System::Impl {
     auto damping = [&impl](double e) { return impl.damping_of(e); };
     const double dt = s.dt_;
     const RollingArm arm_mode = s.settings_.rolling_arm;
-#pragma omp parallel for schedule(static) num_threads(s.settings_.threads)
+#pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if(s.settings_.threads > 1)
     for (int p = 0; p < np; ++p) {
       Pair& pr = s.pairs_[p];
       PairState& ps = st[p];
@@ -162,7 +162,7 @@ struct System::Impl {
     }
     // Gather per body in a fixed order.
     const int nb = s.num_bodies();
-#pragma omp parallel for schedule(static) num_threads(s.settings_.threads)
+#pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if(s.settings_.threads > 1)
     for (int i = 0; i < nb; ++i) {
       Vec3 f = Vec3::Zero(), t = Vec3::Zero(), tr = Vec3::Zero();
       int contacts = 0;
@@ -194,7 +194,7 @@ struct System::Impl {
     auto damping = [&impl](double e) { return impl.damping_of(e); };
     const double dt = s.dt_;
     const RollingArm arm_mode = s.settings_.rolling_arm;
-#pragma omp parallel num_threads(s.settings_.threads)
+#pragma omp parallel num_threads(s.settings_.threads) if(s.settings_.threads > 1)
     {
       std::vector<WallHit> hits;
       struct Touch {
@@ -534,7 +534,7 @@ void System::initialize() {
 
 void System::update_members() {
   const int nb = num_bodies();
-#pragma omp parallel for schedule(static) num_threads(settings_.threads)
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if(settings_.threads > 1)
   for (int i = 0; i < nb; ++i) {
     const int m0 = b_first_[i], m1 = m0 + b_count_[i];
     if (b_count_[i] == 1 && m_offset_[m0].squaredNorm() == 0) {
@@ -552,7 +552,7 @@ void System::update_members() {
 double System::max_member_displacement() const {
   const int nm = num_members();
   double d2 = 0;
-#pragma omp parallel for schedule(static) reduction(max : d2) num_threads(settings_.threads)
+#pragma omp parallel for schedule(static) reduction(max : d2) num_threads(settings_.threads) if(settings_.threads > 1)
   for (int m = 0; m < nm; ++m) d2 = std::max(d2, (m_pos_[m] - m_pos_at_build_[m]).squaredNorm());
   return std::sqrt(d2);
 }
@@ -600,7 +600,7 @@ void System::rebuild() {
     const int nthreads = settings_.threads;
     std::vector<std::vector<Pair>> per_thread(nthreads);
     const double skin = skin_;
-#pragma omp parallel num_threads(nthreads)
+#pragma omp parallel num_threads(nthreads) if(nthreads > 1)
     {
       auto& out = per_thread[omp_get_thread_num()];
 #pragma omp for schedule(static)
@@ -670,7 +670,7 @@ void System::rebuild() {
   // Candidate walls per body: the wall comes within the skin of the body's bounding sphere (the
   // geometry's own query, so an infinite plane is a candidate only for bodies near it).
   const int nw = num_walls();
-#pragma omp parallel num_threads(settings_.threads)
+#pragma omp parallel num_threads(settings_.threads) if(settings_.threads > 1)
   {
     std::vector<WallHit> hits;
 #pragma omp for schedule(static)
@@ -695,7 +695,7 @@ void System::compute_forces() {
   const int nb = num_bodies();
   const Vec3 g = settings_.gravity;
   omega_.resize(nb);
-#pragma omp parallel for schedule(static) num_threads(settings_.threads)
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if(settings_.threads > 1)
   for (int i = 0; i < nb; ++i) {
     omega_[i] = angular_velocity(i);
     force_[i] = mass_[i] * g;
@@ -709,7 +709,7 @@ void System::compute_forces() {
 
 void System::kick(double h) {
   const int nb = num_bodies();
-#pragma omp parallel for schedule(static) num_threads(settings_.threads)
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if(settings_.threads > 1)
   for (int i = 0; i < nb; ++i) {
     vel_[i] += force_[i] * (h / mass_[i]);
     angmom_[i] += torque_[i] * h;
@@ -728,7 +728,7 @@ void System::kick(double h) {
 
 void System::drift(double h) {
   const int nb = num_bodies();
-#pragma omp parallel for schedule(static) num_threads(settings_.threads)
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if(settings_.threads > 1)
   for (int i = 0; i < nb; ++i) {
     pos_[i] += vel_[i] * h;
     if (b_count_[i] == 1 && m_offset_[b_first_[i]].squaredNorm() == 0 && b_isotropic_[i]) {

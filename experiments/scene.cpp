@@ -106,7 +106,7 @@ ParticleModel read_particle(const Config& cfg) {
 dem::ClumpTemplate ParticleModel::stem(double diameter, double length, double density) const {
   dem::StemModelSpec spec = dem::stem_preset(resolution, diameter, length, density);
   if (skin_sphere_diameter > 0) spec.skin_sphere_diameter = skin_sphere_diameter;
-  spec.flat_ends = flat_ends;
+  if (resolution != dem::StemResolution::chain) spec.flat_ends = flat_ends;  // a chain's ends are its spheres
   return dem::make_stem(spec);
 }
 
