@@ -73,7 +73,7 @@ ReposeSettings read_settings(const Config& cfg) {
   s.lift_speed = cfg.get_double("rig.lift_speed", 0.05, speed);
   s.lift_clearance = cfg.get_double("rig.lift_clearance", 0.002, Range{0.0, 1.0, "a distance in m >= 0"});
   s.lift_max_time = cfg.get_double("rig.lift_max_time", 10.0, duration);
-  s.rest_rms_speed = cfg.get_double("rig.rest_rms_speed", 0.005, speed);
+  s.rest_rms_speed = cfg.get_double("rig.rest_rms_speed", 0.01, speed);
   s.rest_max_time = cfg.get_double("rig.rest_max_time", 2.0, duration);
   s.check_interval = cfg.get_double("rig.check_interval", 0.005, Range{1e-5, 1.0, "a time in s"});
   s.plate_diameter = cfg.get_double("rig.plate_diameter", 0.5, length);

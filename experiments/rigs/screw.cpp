@@ -19,6 +19,7 @@
 #include "experiments/rigs/screw_feed.hpp"
 #include "experiments/rigs/screw_flow.hpp"
 #include "experiments/rigs/screw_geometry.hpp"
+#include "experiments/rigs/screw_settings.hpp"
 #include "experiments/scene.hpp"
 
 namespace demcal::experiments {
@@ -27,84 +28,7 @@ namespace {
 using dem::Vec3;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-struct ScrewSettings {
-  ScrewConveyorGeometry geometry;
-  std::string tube_material, screw_material;
-  double speed_rpm = 0;
-  double duration = 0, steady_after = 0, flow_bin = 0;
-  double outlet_margin = 0;
-  double fill_ratio = 0, bulk_solid_fraction = 0;
-  bool prefill = true;
-  ScrewFeedSettings feed;  // target mass filled in once the stem density is known
-  double piece_length = 0;
-  double check_interval = 0, vtk_interval = 0;
-};
-
-ScrewSettings read_settings(const Config& cfg) {
-  const Range length{1e-4, 10.0, "a length in m"};
-  const Range duration{1e-4, 1e3, "a simulated time in s"};
-  ScrewSettings s;
-  dem::ScrewSpec& a = s.geometry.auger;
-  a.blade_outer_diameter = cfg.get_double("rig.blade_outer_diameter", 0.080, length);
-  a.shaft_diameter = cfg.get_double("rig.shaft_diameter", 0.032, length);
-  a.pitch = cfg.get_double("rig.pitch", 0.080, length);
-  a.blade_thickness = cfg.get_double("rig.blade_thickness", 0.0035, length);
-  a.right_handed = cfg.get_bool("rig.right_handed", true);
-  a.segments_per_turn =
-      static_cast<int>(cfg.get_int("rig.segments_per_turn", 48, Range{8, 1e4, "a segment count >= 8"}));
-  a.radial_segments =
-      static_cast<int>(cfg.get_int("rig.radial_segments", 3, Range{1, 1e3, "a segment count >= 1"}));
-  s.geometry.phase =
-      cfg.get_double("rig.phase_deg", 0.0, Range{-360, 360, "an angle in degrees"}) * dem::kPi / 180;
-  s.geometry.tube_diameter = cfg.get_double("rig.tube_diameter", 0.086, length);
-  s.geometry.tube_length = cfg.get_double("rig.tube_length", 0.240, length);
-  s.geometry.inlet_length = cfg.get_double("rig.inlet_length", a.pitch, length);
-  s.tube_material = cfg.get_string("rig.tube_material", "steel");
-  s.screw_material = cfg.get_string("rig.screw_material", "steel");
-  s.speed_rpm = cfg.get_double("rig.speed_rpm", 60.0, Range{-1e4, 1e4, "a speed in rpm"});
-  s.steady_after = cfg.get_double("rig.steady_after_s", 1.0, Range{0.0, 1e3, "a time in s >= 0"});
-  // The outlet flow pulses once per turn (the blade's end sweeps the last compartment out), so the
-  // steady window is a whole number of turns unless the run length is given outright.
-  const auto fail = [&cfg](const std::string& what) { throw ConfigError(cfg.origin() + ": " + what); };
-  if (cfg.has("rig.duration_s") && cfg.has("rig.window_turns"))
-    fail("rig.duration_s and rig.window_turns: give one of them, not both");
-  if (cfg.has("rig.duration_s")) {
-    s.duration = cfg.get_double("rig.duration_s", duration);
-  } else {
-    const double turns = cfg.get_double("rig.window_turns", 1.0, Range{1e-3, 1e4, "a number of turns > 0"});
-    if (s.speed_rpm == 0) fail("rig.speed_rpm = 0: give the run length as rig.duration_s (there are no turns)");
-    s.duration = s.steady_after + turns * 60.0 / std::abs(s.speed_rpm);
-  }
-  s.flow_bin = cfg.get_double("rig.flow_bin_s", 0.25, duration);
-  s.outlet_margin = cfg.get_double("rig.outlet_margin", 0.01, Range{0.0, 1.0, "a distance in m >= 0"});
-  s.fill_ratio = cfg.get_double("rig.fill_ratio", 0.3, Range{0.0, 2.0, "a fill ratio in [0, 2]"});
-  s.bulk_solid_fraction =
-      cfg.get_double("rig.bulk_solid_fraction", 0.5, Range{0.05, 0.9, "a solid fraction in [0.05, 0.9]"});
-  s.prefill = cfg.get_bool("rig.prefill", true);
-  s.feed.rate_cap = cfg.get_double("rig.feed_rate_kg_s", 0.0, Range{0.0, 1e3, "a mass rate in kg/s >= 0"});
-  s.feed.interval = cfg.get_double("rig.feed_interval_s", 0.05, duration);
-  s.feed.max_pieces_per_feed =
-      static_cast<int>(cfg.get_int("rig.max_pieces_per_feed", 20, Range{1, 1e6, "a count >= 1"}));
-  s.feed.attempts = static_cast<int>(cfg.get_int("rig.feed_attempts", 200, Range{1, 1e6, "a count >= 1"}));
-  s.feed.clearance = cfg.get_double("rig.feed_clearance", 0.0005, Range{0.0, 0.1, "a gap in m >= 0"});
-  s.feed.z_min = cfg.get_double("rig.feed_min_height", 0.0, Range{-1.0, 1.0, "a height above the axis in m"});
-  s.piece_length = cfg.get_double("rig.piece_length", 0.0, Range{0.0, 1.0, "a length in m (0 = mixture)"});
-  s.check_interval = cfg.get_double("rig.check_interval_s", 0.002, Range{1e-6, 10.0, "a time in s"});
-  s.vtk_interval = cfg.get_double("rig.vtk_interval_s", 0.05, Range{1e-5, 100.0, "a time in s"});
-
-  if (!(s.steady_after < s.duration)) fail("rig.steady_after_s must be below rig.duration_s");
-  if (!(s.geometry.tube_diameter > a.blade_outer_diameter))
-    fail("rig.tube_diameter must exceed rig.blade_outer_diameter (the blade turns inside the tube)");
-  if (!(a.blade_outer_diameter > a.shaft_diameter))
-    fail("rig.blade_outer_diameter must exceed rig.shaft_diameter");
-  if (!(a.blade_thickness < a.pitch)) fail("rig.blade_thickness must be below rig.pitch");
-  if (!(s.geometry.inlet_length < s.geometry.tube_length))
-    fail("rig.inlet_length must be shorter than rig.tube_length");
-  if (!(s.feed.z_min < 0.5 * s.geometry.tube_diameter))
-    fail("rig.feed_min_height must lie below the top of the tube (rig.tube_diameter / 2)");
-  return s;
-}
+constexpr int kDiameterClasses = 3;  // templates per length class when the diameter varies
 
 int material_index(const Scene& scene, const Config& cfg, const std::string& key, const std::string& name) {
   try {
@@ -159,7 +83,7 @@ class ScrewRun {
   ScrewRun(const Config& cfg, const RunContext& ctx)
       : ctx_(ctx),
         scene_(read_scene(cfg, std::max(1, ctx.threads))),
-        s_(read_settings(cfg)),
+        s_(read_screw_settings(cfg)),
         rng_(ctx.seed),
         meter_(s_.flow_bin),
         snapshots_(ctx.vtk_dir, s_.vtk_interval) {
@@ -183,7 +107,7 @@ class ScrewRun {
     settings.domain_hi = Vec3(g.tube_length + 0.5, 0.5, 0.5);
     sys_ = std::make_unique<dem::System>(scene_.materials, settings);
     walls_ = add_screw_walls(*sys_, g, tube_material, screw_material);
-    factory_ = std::make_unique<ParticleFactory>(*sys_, scene_.particle, stem_material_);
+    factory_ = std::make_unique<ParticleFactory>(*sys_, scene_.particle, stem_material_, kDiameterClasses);
     make_all_templates();
     rayleigh_time_ = stem_rayleigh_time();
     // With no body in it yet the engine would take the Rayleigh time of every template in every
@@ -200,6 +124,12 @@ class ScrewRun {
     feed.tube_radius = g.tube_radius();
     const double density = scene_.materials[stem_material_].density;
     feed.target_mass = s_.fill_ratio * s_.bulk_solid_fraction * density * g.free_volume(0.0, g.inlet_length);
+    // The prefill brings the whole tube to the inlet's fill.
+    feed.tube_end = g.tube_length;
+    feed.prefill_until = s_.prefill_time;
+    feed.prefill_mass = s_.prefill_time > 0 ? feed.target_mass * g.free_volume(0.0, g.tube_length) /
+                                                  g.free_volume(0.0, g.inlet_length)
+                                            : 0.0;
     feeder_ = std::make_unique<ScrewFeeder>(*sys_, *factory_, stem_material_, walls_.auger, feed);
     plug_flow_ = s_.fill_ratio * s_.bulk_solid_fraction * density * g.swept_volume_per_turn() *
                  std::abs(s_.speed_rpm) / 60.0;
@@ -208,20 +138,22 @@ class ScrewRun {
   RigResult run() {
     const auto start = std::chrono::steady_clock::now();
     set_screw_speed(*sys_, walls_, s_.geometry, s_.speed_rpm);
+    feed();
+    // After the first pieces are in: a time step given in the config is checked against their
+    // Rayleigh time, not against that of every template in every material.
     const double dt = sys_->dt();
     const auto per_check = std::max<std::int64_t>(1, std::llround(s_.check_interval / dt));
     const auto total = std::max<std::int64_t>(1, std::llround(s_.duration / dt));
-    if (s_.prefill) prefill();
-    feed();
     while (sys_->steps_done() < total) {
-      if (snapshots_.due(sys_->time())) snapshots_.write(*sys_, {walls_.tube, walls_.auger});
+      if (snapshots_.due(sys_->time()))
+        snapshots_.write(*sys_, {walls_.tube, walls_.end_plate, walls_.auger});
       sys_->step(std::min(per_check, total - sys_->steps_done()));
       discharge();
       feed();
-      sample_inlet();
+      sample_steady();
       if (ctx_.progress) ctx_.progress(static_cast<double>(sys_->steps_done()) / static_cast<double>(total));
     }
-    if (!ctx_.vtk_dir.empty()) snapshots_.write(*sys_, {walls_.tube, walls_.auger});
+    if (!ctx_.vtk_dir.empty()) snapshots_.write(*sys_, {walls_.tube, walls_.end_plate, walls_.auger});
     RigResult r = measure();
     r.info["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return r;
@@ -233,7 +165,7 @@ class ScrewRun {
   // generator so that they do not shift the run's random sequence.
   void make_all_templates() {
     const dem::StemPopulation& p = scene_.particle.population;
-    const std::size_t classes = p.diameter_cv > 0 ? 3 : 1;  // ParticleFactory's default class count
+    const std::size_t classes = p.diameter_cv > 0 ? kDiameterClasses : 1;
     std::size_t drawable = 0;
     for (const double w : p.weights) drawable += w > 0 ? 1 : 0;
     std::mt19937_64 warm(ctx_.seed ^ 0x5EED5C12E3ULL);
@@ -248,19 +180,6 @@ class ScrewRun {
     for (std::size_t id = 0; id < factory_->template_count(); ++id)
       radius = std::min(radius, sys_->body_template(static_cast<int>(id)).min_member_radius());
     return dem::rayleigh_time(radius, m.density, m.shear_modulus, m.poisson_ratio);
-  }
-
-  // The whole tube at the inlet's fill, so that the run starts near the conveying state instead of
-  // spending the start-up carrying the first material to the outlet.
-  void prefill() {
-    const ScrewConveyorGeometry& g = s_.geometry;
-    const double mass = feeder_->settings().target_mass * g.free_volume(0.0, g.tube_length) /
-                        g.free_volume(0.0, g.inlet_length);
-    const FeedReport f = feeder_->prefill(g.tube_length, mass, rng_);
-    prefill_mass_ = f.mass;
-    if (f.out_of_room)
-      warnings_.push_back("the prefill found room for " + std::to_string(f.mass * 1e3) + " g of the " +
-                          std::to_string(mass * 1e3) + " g asked for (raise rig.feed_attempts)");
   }
 
   void feed() {
@@ -286,10 +205,11 @@ class ScrewRun {
     taken_out_mass_ += before - system_mass();
   }
 
-  void sample_inlet() {
+  void sample_steady() {
     if (sys_->time() <= s_.steady_after) return;
     inlet_mass_sum_ += feeder_->inlet_mass();
-    ++inlet_samples_;
+    holdup_sum_ += system_mass();
+    ++steady_samples_;
   }
 
   double system_mass() const {
@@ -301,7 +221,7 @@ class ScrewRun {
   RigResult measure() {
     const double t_end = sys_->time();
     RigResult r;
-    const double flow = meter_.mean_flow(s_.steady_after, t_end);
+    const double flow = t_end > s_.steady_after ? meter_.mean_flow(s_.steady_after, t_end) : kNaN;
     r.observables["mass_flow_kg_s"] = flow;
     r.series["mass_flow_kg_s"] = meter_.series(t_end);
 
@@ -318,14 +238,23 @@ class ScrewRun {
       sd = std::sqrt(squares / static_cast<double>(steady.size() - 1));
     }
     const double target = feeder_->settings().target_mass;
-    const double inlet_mean = inlet_samples_ > 0 ? inlet_mass_sum_ / inlet_samples_ : kNaN;
+    const double inlet_mean = steady_samples_ > 0 ? inlet_mass_sum_ / steady_samples_ : kNaN;
+    const double holdup = steady_samples_ > 0 ? holdup_sum_ / steady_samples_ : kNaN;
+    // The blade moves the bed at most one pitch a turn (the bed does not turn backwards), so the flow
+    // cannot exceed the mean mass per length of tube times pitch times speed.
+    const double holdup_bound =
+        holdup / s_.geometry.tube_length * s_.geometry.auger.pitch * std::abs(s_.speed_rpm) / 60.0;
 
-    std::vector<std::string> warnings = warnings_;
+    std::vector<std::string> warnings;
+    const double prefill = feeder_->settings().prefill_mass;
+    if (prefill > 0 && feeder_->prefill_reached() < 0.9 * prefill)
+      warnings.push_back("the prefill reached " + std::to_string(100 * feeder_->prefill_reached() / prefill) +
+                         " % of its target fill by rig.prefill_s (lengthen it)");
     if (flow == 0 && s_.speed_rpm != 0)
       warnings.push_back(
           "no mass reached the outlet in the steady window; lengthen rig.duration_s or "
           "rig.steady_after_s");
-    if (target > 0 && inlet_samples_ > 0 && inlet_mean < 0.9 * target && s_.feed.rate_cap == 0)
+    if (target > 0 && steady_samples_ > 0 && inlet_mean < 0.9 * target && s_.feed.rate_cap == 0)
       warnings.push_back("the inlet section held " + std::to_string(100 * inlet_mean / target) +
                          " % of its target fill in the steady window: the feed is rate-limited (raise "
                          "rig.max_pieces_per_feed or shorten rig.feed_interval_s) or out of room");
@@ -345,7 +274,12 @@ class ScrewRun {
     r.info["steady_window_s"] = {s_.steady_after, t_end};
     r.info["mass_flow_bin_std_kg_s"] = std::isfinite(sd) ? nlohmann::json(sd) : nlohmann::json(nullptr);
     r.info["plug_flow_kg_s"] = plug_flow_;
-    r.info["prefill_mass_kg"] = prefill_mass_;
+    r.info["holdup_kg"] = std::isfinite(holdup) ? nlohmann::json(holdup) : nlohmann::json(nullptr);
+    r.info["holdup_plug_flow_kg_s"] =
+        std::isfinite(holdup_bound) ? nlohmann::json(holdup_bound) : nlohmann::json(nullptr);
+    r.info["prefill_mass_kg"] = feeder_->prefill_mass_fed();
+    r.info["prefill_target_kg"] = feeder_->settings().prefill_mass;
+    r.info["prefill_reached_kg"] = feeder_->prefill_reached();
     r.info["pieces_fed"] = feeder_->pieces_fed();
     r.info["mass_fed_kg"] = feeder_->mass_fed();
     r.info["pieces_discharged"] = meter_.pieces();
@@ -375,11 +309,10 @@ class ScrewRun {
   ScrewWalls walls_;
   std::unique_ptr<ParticleFactory> factory_;
   std::unique_ptr<ScrewFeeder> feeder_;
-  double plug_flow_ = 0, rayleigh_time_ = 0, prefill_mass_ = 0;
-  std::vector<std::string> warnings_;
+  double plug_flow_ = 0, rayleigh_time_ = 0;
   double taken_out_mass_ = 0;
-  double inlet_mass_sum_ = 0;
-  long inlet_samples_ = 0;
+  double inlet_mass_sum_ = 0, holdup_sum_ = 0;  // over the steady window
+  long steady_samples_ = 0;
   int starved_top_ups_ = 0;
 };
 

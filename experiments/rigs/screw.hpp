@@ -26,8 +26,8 @@
 //                                       tube end (or once it has fallen below the tube there)
 //   fill_ratio, bulk_solid_fraction     the feed keeps fill_ratio * bulk_solid_fraction * (free volume
 //                                       of the inlet section) of solid stem in the inlet section
-//   prefill                             start with the whole tube at the inlet's fill (default true)
-//                                       rather than empty, which skips most of the start-up
+//   prefill_s                           until then top-ups fill the whole tube to the inlet's fill
+//                                       (0 = start empty), which skips most of the start-up
 //   feed_rate_kg_s                      optional cap on the mean feed rate (0 = none: flood feeding)
 //   feed_interval_s, max_pieces_per_feed, feed_attempts, feed_clearance, feed_min_height
 //                                       rate limit and placement of the top-ups

@@ -31,6 +31,8 @@ ScrewFeeder::ScrewFeeder(dem::System& system, ParticleFactory& factory, int mate
   require(s_.rate_cap >= 0, "rate_cap must be >= 0");
   require(s_.attempts >= 1, "attempts must be >= 1");
   require(s_.clearance >= 0, "clearance must be >= 0");
+  require(s_.tube_end >= s_.x_max, "tube_end must not be before x_max");
+  require(s_.prefill_mass >= 0, "prefill_mass must be >= 0");
   require(auger_wall >= 0 && auger_wall < system.num_walls(), "auger_wall is not a wall of the system");
 }
 
@@ -41,11 +43,11 @@ const Capsule& ScrewFeeder::capsule_of(int template_id) {
   return it->second;
 }
 
-double ScrewFeeder::inlet_mass() const {
+double ScrewFeeder::mass_between(double x0, double x1) const {
   double m = 0;
   for (int i = 0; i < system_.num_bodies(); ++i) {
     const double x = system_.position(i).x();
-    if (x >= s_.x_min && x < s_.x_max) m += system_.mass(i);
+    if (x >= x0 && x < x1) m += system_.mass(i);
   }
   return m;
 }
@@ -114,13 +116,13 @@ bool ScrewFeeder::try_place(const PieceDraw& piece, const Region& region, std::v
 
 FeedReport ScrewFeeder::fill(const Region& region, double wanted, int max_pieces, std::mt19937_64& rng) {
   FeedReport report;
+  if (wanted <= 0) return report;
   std::vector<Occupant> taken = occupants_below(region.x_max);
   while (report.placed < max_pieces && report.mass < wanted) {
     if (queue_.empty()) queue_.push_back(factory_.draw(rng));
     const PieceDraw piece = queue_.front();
     if (!try_place(piece, region, taken, rng)) {
       report.out_of_room = true;
-      ++out_of_room_;
       break;
     }
     queue_.erase(queue_.begin());
@@ -137,17 +139,21 @@ FeedReport ScrewFeeder::feed(std::mt19937_64& rng) {
   if (fed_once_ && t < next_feed_ - 1e-12) return {};
   fed_once_ = true;
   next_feed_ = t + s_.interval;
+  FeedReport prefill;
+  if (t < s_.prefill_until && s_.prefill_mass > 0) {
+    prefill = fill(Region{s_.tube_end, -s_.tube_radius}, s_.prefill_mass - tube_mass(),
+                   std::numeric_limits<int>::max(), rng);
+    prefill_fed_ += prefill.mass;
+    prefill_reached_ = tube_mass();
+  }
   double wanted = s_.target_mass - inlet_mass();
   // Feeding ahead by one interval keeps the mean rate at the cap from the first top-up on.
-  if (s_.rate_cap > 0) wanted = std::min(wanted, s_.rate_cap * (t + s_.interval) - mass_fed_);
-  if (wanted <= 0) return {};
-  return fill(Region{s_.x_max, s_.z_min}, wanted, s_.max_pieces_per_feed, rng);
-}
-
-FeedReport ScrewFeeder::prefill(double x_max, double mass, std::mt19937_64& rng) {
-  if (!(x_max > s_.x_min)) throw std::invalid_argument("ScrewFeeder::prefill: x_max must exceed x_min");
-  if (mass <= 0) return {};
-  return fill(Region{x_max, -s_.tube_radius}, mass, std::numeric_limits<int>::max(), rng);
+  if (s_.rate_cap > 0)
+    wanted = std::min(wanted, s_.rate_cap * (t + s_.interval) - (mass_fed_ - prefill_fed_));
+  FeedReport report = fill(Region{s_.x_max, s_.z_min}, wanted, s_.max_pieces_per_feed, rng);
+  report.placed += prefill.placed;
+  report.mass += prefill.mass;
+  return report;
 }
 
 }  // namespace demcal::experiments

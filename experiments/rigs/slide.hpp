@@ -10,7 +10,8 @@
 // end) without slipping there: once its axis has turned more than tip_angle_deg out of the plate, the run
 // reports tipped = 1 and no sliding angle. A solid cylinder of length L and diameter d tips at
 // tan(alpha) = L / d; a shell model pivots on its end ring, whose skin spheres reach L/2 - r_skin along
-// the axis, and a rounded chain at tan(alpha) = (L - d) / d.
+// the axis, so tan(alpha) = (L - 2 r_skin) / d; a rounded chain tips at tan(alpha) = (L - d) / d (all
+// delayed a little by rolling resistance at the pivot).
 //
 // Saving time: a rigid piece whose contacts all lie on the plate cannot slide before tan(alpha) = mu_s,
 // so the plate first tilts fast (approach_rate_deg_s) up to atan(mu_s) - approach_margin_deg, with mu_s

@@ -1,6 +1,7 @@
 #include "optimizers/strategies/direct_strategy.hpp"
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -88,19 +89,23 @@ void detach_progress(const StrategyContext& ctx) {
 
 std::size_t nlopt_planned_runs(const StudyDefinition& def) {
   const auto& o = def.nlopt.options;
-  std::size_t extra =
-      def.nlopt.local_uncertainty ? (def.study.space.free_size() + 1) * runs_per_point(def) : 0;
-  if (o.max_rig_runs > 0) return o.max_rig_runs + runs_per_point(def) + extra;
-  return static_cast<std::size_t>(o.max_evaluations) * runs_per_point(def) + extra;
+  const std::size_t per_point = runs_per_point(def);
+  const std::size_t extra = def.nlopt.local_uncertainty ? (def.study.space.free_size() + 1) * per_point : 0;
+  std::size_t bound = static_cast<std::size_t>(o.max_evaluations) * per_point;
+  // The rig-run budget is checked after each point, so it may be overrun by one point.
+  if (o.max_rig_runs > 0) bound = std::min(bound, o.max_rig_runs + per_point);
+  return bound + extra;
 }
 
 std::size_t ceres_planned_runs(const StudyDefinition& def) {
   const auto& o = def.ceres.options;
   const std::size_t n = def.study.space.free_size();
-  const std::size_t per_jacobian =
-      (o.differences.scheme == DifferenceScheme::central ? 2 * n + 1 : n + 1) * runs_per_point(def);
-  if (o.max_rig_runs > 0) return o.max_rig_runs + per_jacobian;
-  return static_cast<std::size_t>(o.max_iterations + 1) * (per_jacobian + runs_per_point(def));
+  const std::size_t per_point = runs_per_point(def);
+  const std::size_t per_jacobian = (o.differences.scheme == DifferenceScheme::central ? 2 * n + 1 : n + 1) * per_point;
+  // The first Jacobian, then a trial point and a Jacobian per iteration.
+  std::size_t bound = per_jacobian + static_cast<std::size_t>(o.max_iterations) * (per_jacobian + per_point);
+  if (o.max_rig_runs > 0) bound = std::min(bound, o.max_rig_runs + per_jacobian);
+  return bound;
 }
 
 StrategyResult run_nlopt_strategy(const StrategyContext& ctx, const std::string& algorithm) {

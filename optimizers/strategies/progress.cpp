@@ -62,6 +62,8 @@ void ProgressReporter::record_run(bool simulated, double wall_s, std::size_t run
 void ProgressReporter::finish(std::size_t runs_done, const std::string& note) {
   std::lock_guard lock(mutex_);
   stage_ = note;
+  planned_ = runs_done;
+  planned_exact_ = true;
   print_locked(runs_done, true);
 }
 

@@ -53,20 +53,23 @@ resolution = "chain"
 flat_ends = false
 [contact.stem-stem]
 restitution = 0.21
-static_friction = )" + std::to_string(stem_friction) +
+static_friction = )" +
+         std::to_string(stem_friction) +
          R"(
-rolling_friction = )" + std::to_string(stem_rolling) +
+rolling_friction = )" +
+         std::to_string(stem_rolling) +
          R"(
 [rig]
 name = "repose"
 cylinder_diameter = 0.05
 cylinder_height = 0.1
-pieces = )" + std::to_string(pieces) +
-         "\n";
+pieces = )" +
+         std::to_string(pieces) + "\n";
 }
 
 RigResult run_test_repose(double stem_friction, double stem_rolling, std::uint64_t seed, int pieces = 60) {
-  const Config cfg = Config::parse(repose_test_config(stem_friction, stem_rolling, pieces), "repose-test.toml");
+  const Config cfg =
+      Config::parse(repose_test_config(stem_friction, stem_rolling, pieces), "repose-test.toml");
   RunContext ctx;
   ctx.seed = seed;
   return run_repose(cfg, ctx);
@@ -74,7 +77,8 @@ RigResult run_test_repose(double stem_friction, double stem_rolling, std::uint64
 
 double mean_angle(double stem_friction, double stem_rolling) {
   double sum = 0;
-  for (const std::uint64_t seed : {1u, 2u}) sum += run_test_repose(stem_friction, stem_rolling, seed).observables.at("repose_angle_deg");
+  for (const std::uint64_t seed : {1u, 2u})
+    sum += run_test_repose(stem_friction, stem_rolling, seed).observables.at("repose_angle_deg");
   return sum / 2;
 }
 
@@ -112,7 +116,8 @@ TEST_CASE("heap_angle measures each side on its own silhouette", "[repose][heap_
   CHECK(h.mean_deg == Approx((30.0 * 3 + 40.0) / 4).margin(1.0));
 }
 
-TEST_CASE("heap_angle rejects bad input and reports an empty heap as not measurable", "[repose][heap_angle]") {
+TEST_CASE("heap_angle rejects bad input and reports an empty heap as not measurable",
+          "[repose][heap_angle]") {
   const HeapAngles empty = measure_heap_angles({}, {});
   CHECK(std::isnan(empty.mean_deg));
   CHECK(std::isnan(empty.px.angle_deg));
@@ -132,10 +137,12 @@ TEST_CASE("segment_distance matches hand-computed configurations", "[repose][fac
   // Point to segment interior.
   CHECK(segment_distance(Vec3(0.5, 3, 0), Vec3(0.5, 3, 0), Vec3(0, 0, 0), Vec3(1, 0, 0)) == Approx(3.0));
   // Collinear overlapping segments touch.
-  CHECK(segment_distance(Vec3(0, 0, 0), Vec3(2, 0, 0), Vec3(1, 0, 0), Vec3(3, 0, 0)) == Approx(0.0).margin(1e-12));
+  CHECK(segment_distance(Vec3(0, 0, 0), Vec3(2, 0, 0), Vec3(1, 0, 0), Vec3(3, 0, 0)) ==
+        Approx(0.0).margin(1e-12));
 }
 
-TEST_CASE("the particle factory fills a region with non-overlapping pieces, reproducibly", "[repose][factory]") {
+TEST_CASE("the particle factory fills a region with non-overlapping pieces, reproducibly",
+          "[repose][factory]") {
   const Config cfg = Config::parse(R"(include = [")" DEMCAL_SOURCE_DIR R"(/experiments/paper/materials.toml"]
 )",
                                    "factory-test.toml");
@@ -200,8 +207,8 @@ TEST_CASE("the particle factory draws by mass and stops where the region is full
 
 TEST_CASE("the repose rig reports every observable and rejects misspelt keys", "[repose][rig]") {
   const RigResult r = run_test_repose(0.5, 0.05, 1, 40);
-  for (const char* name : {"repose_angle_deg", "repose_angle_px_deg", "repose_angle_mx_deg", "repose_angle_py_deg",
-                           "repose_angle_my_deg", "heap_height_mm", "pieces"})
+  for (const char* name : {"repose_angle_deg", "repose_angle_px_deg", "repose_angle_mx_deg",
+                           "repose_angle_py_deg", "repose_angle_my_deg", "heap_height_mm", "pieces"})
     CHECK(r.observables.count(name) == 1);
   CHECK(r.observables.at("pieces") <= 40);
   CHECK(r.observables.at("pieces") + r.info.at("pieces_removed").get<double>() == 40);

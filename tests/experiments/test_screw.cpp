@@ -19,25 +19,25 @@ using demcal::dem::Vec3;
 namespace {
 
 // A fast screw: chain pieces (2 to 5 spheres), a 2-pitch tube (the feed pitch and one conveying
-// pitch), a coarse auger mesh and a long time step. Two pitches, because with the screw at rest a
-// piece dropped into the feed pitch then settles in a compartment that ends before the outlet.
-Config fast_screw(double rpm, double duration, double steady_after) {
-  const std::string text = "include = [\"materials.toml\"]\n"
-                           "[rig]\n"
-                           "name = \"screw\"\n"
-                           "tube_length = 0.16\n"
-                           "segments_per_turn = 36\n"
-                           "radial_segments = 2\n"
-                           "flow_bin_s = 0.25\n"
-                           "check_interval_s = 0.004\n"
-                           "speed_rpm = " + std::to_string(rpm) + "\n"
-                           "duration_s = " + std::to_string(duration) + "\n"
-                           "steady_after_s = " + std::to_string(steady_after) + "\n"
-                           "[particle]\n"
-                           "resolution = \"chain\"\n"
-                           "flat_ends = false\n"
-                           "[engine]\n"
-                           "rayleigh_fraction = 0.4\n";
+// pitch), half the shipped fill, a coarse auger mesh and a long time step. `extra` adds [rig] lines.
+Config fast_screw(double rpm, const std::string& extra) {
+  const std::string text =
+      "include = [\"materials.toml\"]\n"
+      "[rig]\n"
+      "name = \"screw\"\n"
+      "tube_length = 0.16\n"
+      "segments_per_turn = 36\n"
+      "radial_segments = 2\n"
+      "fill_ratio = 0.15\n"
+      "flow_bin_s = 0.25\n"
+      "check_interval_s = 0.004\n"
+      "speed_rpm = " +
+      std::to_string(rpm) + "\n" + extra +
+      "[particle]\n"
+      "resolution = \"chain\"\n"
+      "flat_ends = false\n"
+      "[engine]\n"
+      "rayleigh_fraction = 0.4\n";
   return Config::parse(text, std::string(DEMCAL_SOURCE_DIR) + "/experiments/paper/test_screw.toml");
 }
 
@@ -45,6 +45,12 @@ RigResult run(const Config& cfg, std::uint64_t seed = 11) {
   RunContext ctx;
   ctx.seed = seed;
   return run_screw(cfg, ctx);
+}
+
+// One turn at 60 rpm after the prefill has settled, shared by the tests that read it.
+const RigResult& run_at_60_rpm() {
+  static const RigResult r = run(fast_screw(60.0, "steady_after_s = 0.5\nwindow_turns = 1\n"));
+  return r;
 }
 
 double info(const RigResult& r, const char* key) { return r.info.at(key).get<double>(); }
@@ -96,8 +102,8 @@ TEST_CASE("screw geometry: free volume and the conveying turn", "[screw]") {
   ScrewConveyorGeometry g;
   const double pi = demcal::dem::kPi;
   // Tube section minus shaft, minus the blade's annulus times its share of a pitch (3.5 / 80).
-  const double per_metre = pi / 4 * (0.086 * 0.086 - 0.032 * 0.032) -
-                           pi / 4 * (0.080 * 0.080 - 0.032 * 0.032) * 0.0035 / 0.080;
+  const double per_metre =
+      pi / 4 * (0.086 * 0.086 - 0.032 * 0.032) - pi / 4 * (0.080 * 0.080 - 0.032 * 0.032) * 0.0035 / 0.080;
   CHECK(g.free_volume(0.0, 0.08) == Approx(0.08 * per_metre));
   CHECK(g.free_volume(0.2, 0.5) == Approx(0.04 * per_metre));  // clipped at the tube end
   CHECK(g.swept_volume_per_turn() == Approx(pi / 4 * (0.086 * 0.086 - 0.032 * 0.032) * 0.08));
@@ -117,7 +123,7 @@ TEST_CASE("screw geometry: free volume and the conveying turn", "[screw]") {
 }
 
 TEST_CASE("screw feed places pieces clear of each other, the tube and the blade", "[screw]") {
-  const Config cfg = fast_screw(0.0, 1.0, 0.5);
+  const Config cfg = fast_screw(0.0, "duration_s = 1.0\n");
   Scene scene = read_scene(cfg, 1);
   demcal::dem::System sys(scene.materials, scene.settings);
   ScrewConveyorGeometry g;
@@ -153,33 +159,61 @@ TEST_CASE("screw feed places pieces clear of each other, the tube and the blade"
 }
 
 TEST_CASE("screw rig: mass is conserved and what reaches the outlet is what was removed", "[screw][rig]") {
-  const RigResult r = run(fast_screw(60.0, 2.5, 1.5));
+  const RigResult& r = run_at_60_rpm();
   const double fed = info(r, "mass_fed_kg");
   const double discharged = info(r, "mass_discharged_kg");
   REQUIRE(discharged > 0);
+  // The prefill brought the whole tube near the inlet's fill within its window.
+  CHECK(info(r, "prefill_reached_kg") > 0.9 * info(r, "prefill_target_kg"));
   CHECK(info(r, "mass_removed_kg") == Approx(discharged).epsilon(1e-12));
   CHECK(info(r, "mass_in_conveyor_kg") + discharged == Approx(fed).epsilon(1e-12));
   CHECK(series_mass(r.series.at("mass_flow_kg_s")) == Approx(discharged).epsilon(1e-9));
-  CHECK(info(r, "simulated_time_s") == Approx(2.5).epsilon(1e-4));
+  // 0.5 s and one turn at 60 rpm.
+  CHECK(info(r, "simulated_time_s") == Approx(1.5).epsilon(1e-4));
 }
 
 TEST_CASE("screw rig: no mass reaches the outlet with the screw at rest", "[screw][rig]") {
-  const RigResult r = run(fast_screw(0.0, 1.5, 0.5));
-  CHECK(info(r, "mass_fed_kg") > 0.01);
+  // Fed at the inlet only (no prefill): the pieces settle in compartments that end before the outlet.
+  const RigResult r = run(fast_screw(0.0, "prefill_s = 0\nsteady_after_s = 0.5\nduration_s = 1.0\n"));
+  CHECK(info(r, "mass_fed_kg") > 0.005);
   CHECK(info(r, "mass_discharged_kg") == 0.0);
   CHECK(r.observables.at("mass_flow_kg_s") == 0.0);
 }
 
 TEST_CASE("screw rig: the flow grows with speed below choking and stays under plug flow", "[screw][rig]") {
-  const RigResult slow = run(fast_screw(20.0, 6.0, 3.0));
-  const RigResult fast = run(fast_screw(60.0, 6.0, 3.0));
+  // One whole turn each after the prefill has settled: 3 s at 20 rpm, 1 s at 60 rpm.
+  const RigResult slow = run(fast_screw(20.0, "steady_after_s = 0.5\nwindow_turns = 1\n"));
+  const RigResult& fast = run_at_60_rpm();
   const double q20 = slow.observables.at("mass_flow_kg_s");
   const double q60 = fast.observables.at("mass_flow_kg_s");
   INFO("flow at 20 rpm " << q20 << " kg/s, at 60 rpm " << q60 << " kg/s");
   CHECK(q20 > 0);
   // Flood-fed below choking the flow is nearly proportional to the speed (3x here).
   CHECK(q60 > 2.0 * q20);
-  // A positive-displacement bound: the blade cannot carry the inlet fill faster than one pitch per turn.
-  CHECK(q60 < info(fast, "plug_flow_kg_s"));
-  CHECK(q20 < info(slow, "plug_flow_kg_s"));
+  // Positive displacement: the blade moves the bed at most one pitch a turn, so the flow stays under
+  // the mean mass per length of tube times pitch times speed.
+  CHECK(q60 < info(fast, "holdup_plug_flow_kg_s"));
+  CHECK(q20 < info(slow, "holdup_plug_flow_kg_s"));
+}
+
+TEST_CASE("screw rig: piece_length feeds a single length class", "[screw]") {
+  const RigResult r =
+      run(fast_screw(0.0, "prefill_s = 0\nsteady_after_s = 0\nduration_s = 0.01\npiece_length = 0.010\n"));
+  REQUIRE(info(r, "pieces_fed") > 0);
+  CHECK(info(r, "members_per_piece") == 2.0);  // a 10 mm chain piece is two 7 mm spheres
+}
+
+TEST_CASE("screw rig: config errors name the key", "[screw]") {
+  const auto message = [](const Config& cfg) {
+    try {
+      run(cfg);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  CHECK_THAT(message(fast_screw(0.0, "window_turns = 1\n")), Catch::Contains("rig.duration_s"));
+  CHECK_THAT(message(fast_screw(60.0, "duration_s = 1\nwindow_turns = 1\n")), Catch::Contains("not both"));
+  CHECK_THAT(message(fast_screw(60.0, "tube_diameter = 0.07\n")), Catch::Contains("rig.tube_diameter"));
+  CHECK_THAT(message(fast_screw(60.0, "speed_rmp = 30\n")), Catch::Contains("rig.speed_rmp"));
 }

@@ -509,11 +509,3 @@ TEST_CASE("strategy names", "[strategies]") {
   CHECK_THROWS_WITH(parse_strategy_name("simplex", def),
                     Catch::Contains("simplex") && Catch::Contains("paper"));
 }
-
-TEST_CASE("debug dump", "[.debug]") {
-  TempDir dir;
-  write_rigs(dir, 0.01);
-  const StudyDefinition def = load(dir, twin_study());
-  const SessionResult s = run(def, "paper,nlopt:LN_BOBYQA,ceres", "/tmp/cal_debug");
-  write_session_outputs(s, "/tmp/cal_debug");
-}
