@@ -27,13 +27,14 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED)
 
-# Build identity recorded in every result file.
-execute_process(COMMAND git describe --always --dirty --tags
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE DEMCAL_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT DEMCAL_GIT)
-  set(DEMCAL_GIT "unknown")
-endif()
-configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/demcal/version.hpp @ONLY)
+# Build identity recorded in every result file: written at configure time and refreshed at every build.
+set(DEMCAL_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/demcal/version.hpp)
+set(DEMCAL_VERSION_ARGS -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${DEMCAL_VERSION_HEADER}
+  -DPROJECT_VERSION=${PROJECT_VERSION} -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE})
+execute_process(COMMAND ${CMAKE_COMMAND} ${DEMCAL_VERSION_ARGS} -P ${CMAKE_SOURCE_DIR}/cmake/git_version.cmake)
+add_custom_target(demcal_version
+  COMMAND ${CMAKE_COMMAND} ${DEMCAL_VERSION_ARGS} -P ${CMAKE_SOURCE_DIR}/cmake/git_version.cmake
+  BYPRODUCTS ${DEMCAL_VERSION_HEADER} VERBATIM)
 
 # One library per layer; the dependency direction is dem <- experiments <- objectives <- optimizers.
 # A layer without sources yet is an interface library, so the chain links either way.
@@ -43,6 +44,7 @@ function(demcal_library name dir)
     add_library(${name} STATIC ${srcs})
     target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
     target_link_libraries(${name} PUBLIC ${ARGN})
+    add_dependencies(${name} demcal_version)
   else()
     add_library(${name} INTERFACE)
     target_include_directories(${name} INTERFACE ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
@@ -60,6 +62,7 @@ file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp ${CMAKE_SOUR
 add_executable(demcal ${app_srcs})
 target_link_libraries(demcal PRIVATE demcal_diagnosis Boost::program_options)
 set_target_properties(demcal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_dependencies(demcal demcal_version)
 
 enable_testing()
 include(Catch)
@@ -69,6 +72,7 @@ foreach(layer dem experiments objectives optimizers diagnosis apps)
   if(test_srcs)
     add_executable(test_${layer} ${CMAKE_SOURCE_DIR}/tests/catch_main.cpp ${test_srcs})
     target_link_libraries(test_${layer} PRIVATE demcal_diagnosis Catch2::Catch2)
+    add_dependencies(test_${layer} demcal_version)
     target_compile_definitions(test_${layer} PRIVATE DEMCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
       DEMCAL_BINARY_DIR="${CMAKE_BINARY_DIR}")
     catch_discover_tests(test_${layer} TEST_PREFIX "${layer}:" PROPERTIES TIMEOUT 1200)
