@@ -249,6 +249,7 @@ int run(const std::vector<std::string>& args) {
                   inversion->message.c_str());
       j["inversion"] = inversion_json(*inversion, target);
     } else {
+      std::printf("no inversion at %s = %g: there is no fit\n", result.observable.c_str(), target);
       j["inversion"] = nullptr;
     }
   }
