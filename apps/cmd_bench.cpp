@@ -18,21 +18,26 @@ int run_bench(const std::vector<std::string>& args) {
   std::string json_path;
   std::int64_t steps = -1;
   int threads = 1;
-  opts.add_options()("help,h", "show this help")
-      ("spheres", po::value(&settle.spheres)->default_value(settle.spheres), "settle: number of spheres")
-      ("pieces", po::value(&clumps.pieces)->default_value(clumps.pieces), "clumps: number of stem pieces")
-      ("resolution", po::value(&clumps.resolution)->default_value(clumps.resolution), "clumps: stem model resolution")
-      ("steps", po::value(&steps), "time steps (settle: 30000, clumps: 20000)")
-      ("threads", po::value(&threads)->default_value(1), "engine threads")
-      ("seed", po::value(&settle.seed)->default_value(settle.seed), "placement seed")
-      ("json", po::value(&json_path), "write the result to this file");
+  opts.add_options()("help,h", "show this help")(
+      "spheres", po::value(&settle.spheres)->default_value(settle.spheres), "settle: number of spheres")(
+      "pieces", po::value(&clumps.pieces)->default_value(clumps.pieces), "clumps: number of stem pieces")(
+      "resolution", po::value(&clumps.resolution)->default_value(clumps.resolution),
+      "clumps: stem model resolution")("steps", po::value(&steps),
+                                       "time steps (settle: 30000, clumps: 20000)")(
+      "warmup", po::value(&settle.warmup)->default_value(settle.warmup),
+      "settle: untimed steps before the timed ones")("threads", po::value(&threads)->default_value(1),
+                                                     "engine threads")(
+      "seed", po::value(&settle.seed)->default_value(settle.seed), "placement seed")(
+      "json", po::value(&json_path), "write the result to this file");
   po::variables_map vm;
   std::vector<std::string> rest(args.begin() + (args.empty() ? 0 : 1), args.end());
   po::store(po::command_line_parser(rest).options(opts).run(), vm);
   po::notify(vm);
   if (vm.count("help") || (scene != "settle" && scene != "clumps")) {
-    std::cout << opts << "\nscenes:\n  settle   8000 spheres settling in a 60 x 60 mm box (the LIGGGHTS deck's set-up)\n"
-              << "  clumps   stem pieces of about 50 spheres each falling into an 80 x 80 mm box\n";
+    std::cout
+        << opts
+        << "\nscenes:\n  settle   8000 spheres settling in a 60 x 60 mm box (the LIGGGHTS deck's set-up)\n"
+        << "  clumps   stem pieces of about 50 spheres each falling into an 80 x 80 mm box\n";
     return vm.count("help") ? 0 : 1;
   }
   nlohmann::json result;
@@ -56,6 +61,7 @@ int run_bench(const std::vector<std::string>& args) {
   return 0;
 }
 
-const demcal::app::CommandRegistration reg{{"bench", "engine benchmarks (settle: vs LIGGGHTS; clumps)", run_bench}};
+const demcal::app::CommandRegistration reg{
+    {"bench", "engine benchmarks (settle: vs LIGGGHTS; clumps)", run_bench}};
 
 }  // namespace

@@ -10,6 +10,14 @@
 #include "dem/stem_model.hpp"
 #include "dem/system.hpp"
 
+// Under `valgrind --tool=callgrind --instr-atstart=no` only the timed steps are counted.
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#else
+#define CALLGRIND_START_INSTRUMENTATION
+#define CALLGRIND_STOP_INSTRUMENTATION
+#endif
+
 namespace demcal::bench {
 namespace {
 
@@ -106,13 +114,19 @@ nlohmann::json run_settle(const SettleOptions& o) {
   add_box(s, mat, 0.03);
   const double r = 1e-3;
   const int t = s.add_template(dem::sphere_template(r, 615.0));
-  for (const Vec3& x : place_without_overlap(o.spheres, r, Vec3(-0.028, -0.028, 0.005), Vec3(0.028, 0.028, 0.115), o.seed))
+  for (const Vec3& x :
+       place_without_overlap(o.spheres, r, Vec3(-0.028, -0.028, 0.005), Vec3(0.028, 0.028, 0.115), o.seed))
     s.add_body(t, mat, x);
-  s.step(1);  // set-up (first neighbour list), not timed, like the deck's 'run 1'
+  s.step(1 + o.warmup);  // set-up (first neighbour list), not timed, like the deck's 'run 1'
+  CALLGRIND_START_INSTRUMENTATION;
   const auto t0 = std::chrono::steady_clock::now();
   s.step(o.steps);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return finish(s, o.steps, o.threads, wall, o.spheres);
+  CALLGRIND_STOP_INSTRUMENTATION;
+  auto j = finish(s, o.steps, o.threads, wall, o.spheres);
+  j["warmup_steps"] = o.warmup;
+  j["pairs_listed"] = s.pair_list_size();
+  return j;
 }
 
 nlohmann::json run_clump_box(const ClumpBoxOptions& o) {
@@ -132,7 +146,8 @@ nlohmann::json run_clump_box(const ClumpBoxOptions& o) {
   add_box(s, mat, half);
   const auto res = dem::parse_stem_resolution(o.resolution);
   std::vector<int> templates;
-  for (double len : {0.010, 0.015, 0.020}) templates.push_back(s.add_template(dem::make_stem(dem::stem_preset(res, 7e-3, len))));
+  for (double len : {0.010, 0.015, 0.020})
+    templates.push_back(s.add_template(dem::make_stem(dem::stem_preset(res, 7e-3, len))));
   // Pieces on a loose lattice with random orientations, one 22 mm cell each.
   std::mt19937_64 rng(o.seed);
   const double cell = 0.022;

@@ -9,6 +9,7 @@ namespace demcal::bench {
 struct SettleOptions {
   int spheres = 8000;
   std::int64_t steps = 30000;
+  std::int64_t warmup = 0;  // untimed steps before the timed ones (e.g. to profile the settled bed)
   int threads = 1;
   std::uint64_t seed = 15485863;
 };
@@ -21,7 +22,8 @@ struct ClumpBoxOptions {
   std::string resolution = "coarse";
 };
 
-// Both return {"sphere_steps_per_s", "threads", "wall_s", "final_kinetic_energy_J", "final_com_height_mm", ...}.
+// Both return {"sphere_steps_per_s", "threads", "wall_s", "final_kinetic_energy_J", "final_com_height_mm",
+// ...}.
 nlohmann::json run_settle(const SettleOptions& o);
 nlohmann::json run_clump_box(const ClumpBoxOptions& o);
 
