@@ -12,9 +12,9 @@ namespace demcal::dem {
 
 // Coefficients of one material pair, precomputed once per system.
 struct PairCoefficients {
-  double youngs_eff = 0;       // Y*
-  double shear_eff = 0;        // G*
-  double damping_beta = 0;     // |beta| for the set restitution
+  double youngs_eff = 0;    // Y*
+  double shear_eff = 0;     // G*
+  double damping_beta = 0;  // |beta| for the set restitution
   double restitution = 0;
   double static_friction = 0;
   double rolling_friction = 0;
@@ -24,13 +24,15 @@ struct PairCoefficients {
 
 // Everything a contact needs, in world coordinates. The normal points from body b to body a.
 struct ContactInput {
-  double overlap;            // > 0
-  Vec3 normal;               // unit, from b to a
-  Vec3 relative_velocity;    // of a's contact point relative to b's
-  Vec3 omega_a, omega_b;     // body angular velocities (walls: their angular velocity)
-  double arm_a, arm_b;       // rolling lever arms: body centre of mass to contact point, across omega
-  double radius_eff;         // R*
-  double mass_eff;           // m*, already scaled by this contact's share of its body-pair group
+  double overlap;          // > 0
+  double sqrt_rd;          // sqrt(radius_eff * overlap), shared by the normal, tangential and rolling laws
+  Vec3 normal;             // unit, from b to a
+  Vec3 relative_velocity;  // of a's contact point relative to b's
+  Vec3 omega_a, omega_b;   // body angular velocities (walls: their angular velocity)
+  double omega_a_norm, omega_b_norm;  // their lengths
+  double arm_a, arm_b;  // rolling lever arms: body centre of mass to contact point, across omega
+  double radius_eff;    // R*
+  double mass_eff;      // m*, already scaled by this contact's share of its body-pair group
   double dt;
   const PairCoefficients* coeffs;
   bool b_is_wall;
@@ -45,7 +47,7 @@ struct ContactHistory {
 
 struct ContactOutput {
   Vec3 force_on_a{0, 0, 0};
-  double normal_force = 0;       // |Fn| >= 0, for rolling resistance and reporting
+  double normal_force = 0;         // |Fn| >= 0, for rolling resistance and reporting
   Vec3 rolling_torque_a{0, 0, 0};  // resistance torques (clamped later by the integrator)
   Vec3 rolling_torque_b{0, 0, 0};
   Vec3 elastic_rolling_torque_a{0, 0, 0};  // spring rolling moments (not clamped)
@@ -61,9 +63,10 @@ inline double hertz_normal_stiffness(double youngs_eff, double radius_eff, doubl
 // capped at e0 for v < v0 (the quasi-static viscoelastic law), evaluated at the first-touch speed.
 struct HertzNormal {
   template <class DampingOf>
-  static double force(const ContactInput& in, ContactHistory& h, double vn, double& stiffness, DampingOf damping_of) {
+  static double force(const ContactInput& in, ContactHistory& h, double vn, double& stiffness,
+                      DampingOf damping_of) {
     const PairCoefficients& c = *in.coeffs;
-    const double sqrt_rd = std::sqrt(in.radius_eff * in.overlap);
+    const double sqrt_rd = in.sqrt_rd;
     stiffness = 2.0 * c.youngs_eff * sqrt_rd;
     const double elastic = (4.0 / 3.0) * c.youngs_eff * sqrt_rd * in.overlap;
     if (h.impact_speed < 0) h.impact_speed = std::max(0.0, -vn);
@@ -82,7 +85,7 @@ struct HertzNormal {
 struct MindlinHistoryTangential {
   static Vec3 force(const ContactInput& in, ContactHistory& h, const Vec3& vt, double fn) {
     const PairCoefficients& c = *in.coeffs;
-    const double kt = 8.0 * c.shear_eff * std::sqrt(in.radius_eff * in.overlap);
+    const double kt = 8.0 * c.shear_eff * in.sqrt_rd;
     // Keep the spring in the current tangent plane without changing its length.
     const double len0 = h.shear.norm();
     h.shear -= in.normal * in.normal.dot(h.shear);
@@ -111,10 +114,10 @@ struct NoRolling {
 struct ConstantDirectionalTorqueRolling {
   static void torque(const ContactInput& in, ContactHistory&, double fn, ContactOutput& out) {
     const double mr = in.coeffs->rolling_friction * fn;
-    const double wa = in.omega_a.norm();
+    const double wa = in.omega_a_norm;
     if (wa > 0) out.rolling_torque_a = -(mr * in.arm_a / wa) * in.omega_a;
     if (!in.b_is_wall) {
-      const double wb = in.omega_b.norm();
+      const double wb = in.omega_b_norm;
       if (wb > 0) out.rolling_torque_b = -(mr * in.arm_b / wb) * in.omega_b;
     }
   }
@@ -125,7 +128,7 @@ struct ConstantDirectionalTorqueRolling {
 struct ElasticPlasticRolling {
   static void torque(const ContactInput& in, ContactHistory& h, double fn, ContactOutput& out) {
     const PairCoefficients& c = *in.coeffs;
-    const double kt = 8.0 * c.shear_eff * std::sqrt(in.radius_eff * in.overlap);
+    const double kt = 8.0 * c.shear_eff * in.sqrt_rd;
     const double kr = kt * in.radius_eff * in.radius_eff;
     Vec3 dtheta = (in.omega_a - in.omega_b) * in.dt;
     dtheta -= in.normal * in.normal.dot(dtheta);  // twisting is not resisted

@@ -56,6 +56,8 @@ Vec3 world_inverse_inertia_times(const Quat& q, const Vec3& inertia, const Vec3&
 
 // The contact loops, instantiated per contact-law composition.
 struct System::Impl {
+  using PairGeometry = System::PairGeometry;
+  using PairSide = System::PairSide;
   using Kernel = void (*)(System&);
   Kernel pair_kernel = nullptr;
   Kernel wall_kernel = nullptr;
@@ -72,110 +74,131 @@ struct System::Impl {
     return beta_table_b[i - 1] + t * (beta_table_b[i] - beta_table_b[i - 1]);
   }
 
-  static double arm(const Vec3& r, const Vec3& omega, RollingArm mode) {
-    if (mode == RollingArm::kCentreOfMass) return r.norm();
-    const double w = omega.norm();
-    if (w == 0) return r.norm();
-    const Vec3 axis = omega / w;
+  // Rolling lever arm for contact offset r of a body spinning at |omega| = w about unit `axis`.
+  static double arm(const Vec3& r, const Vec3& axis, double w, RollingArm mode) {
+    if (mode == RollingArm::kCentreOfMass || w == 0) return r.norm();
     return (r - axis * axis.dot(r)).norm();
+  }
+
+  // Overlap geometry of one listed member pair; false when the spheres do not touch.
+  static bool pair_geometry(const System& s, const Pair& pr, PairGeometry& g) {
+    const Vec3 d = s.m_pos_[pr.a] - s.m_pos_[pr.b];
+    const double ra = s.m_radius_[pr.a], rb = s.m_radius_[pr.b];
+    const double rsum = ra + rb;
+    const double d2 = d.squaredNorm();
+    if (d2 >= rsum * rsum) return false;
+    const double dist = std::sqrt(d2);
+    g.overlap = rsum - dist;
+    g.normal = dist > 0 ? Vec3(d / dist) : Vec3(0, 0, 1);
+    g.radius_eff = ra * rb / rsum;
+    g.sqrt_rd = std::sqrt(g.radius_eff * g.overlap);
+    return true;
+  }
+
+  // Settings the pair loop reads for every contact.
+  struct PairContext {
+    const System* s;
+    int nm;
+    double dt;
+    RollingArm arm_mode;
+  };
+
+  // Force of one touching pair; `share` is its stiffness share of the body-pair mass. Writes what the
+  // pair adds to each of its two bodies.
+  template <class Law>
+  static void pair_contact(const PairContext& cx, int p, Pair& pr, const PairGeometry& g, double share) {
+    const System& s = *cx.s;
+    const int ba = s.m_body_[pr.a], bb = s.m_body_[pr.b];
+    const double rb = s.m_radius_[pr.b];
+    const Vec3 point = s.m_pos_[pr.b] + g.normal * (rb - 0.5 * g.overlap);
+    const Vec3 wa = s.omega_[ba], wb = s.omega_[bb];
+    const Vec3 arm_a = point - s.pos_[ba], arm_b = point - s.pos_[bb];
+    ContactInput in;
+    in.overlap = g.overlap;
+    in.sqrt_rd = g.sqrt_rd;
+    in.normal = g.normal;
+    in.relative_velocity = (s.vel_[ba] + wa.cross(arm_a)) - (s.vel_[bb] + wb.cross(arm_b));
+    in.omega_a = wa;
+    in.omega_b = wb;
+    in.omega_a_norm = s.omega_norm_[ba];
+    in.omega_b_norm = s.omega_norm_[bb];
+    in.arm_a = arm(arm_a, s.omega_axis_[ba], in.omega_a_norm, cx.arm_mode);
+    in.arm_b = arm(arm_b, s.omega_axis_[bb], in.omega_b_norm, cx.arm_mode);
+    in.radius_eff = g.radius_eff;
+    const double ma = s.mass_[ba], mb = s.mass_[bb];
+    in.mass_eff = ma * mb / (ma + mb) * share;
+    in.dt = cx.dt;
+    in.coeffs = &s.coeffs_[s.mat_[ba] * cx.nm + s.mat_[bb]];
+    in.b_is_wall = false;
+    ContactOutput out;
+    const Impl& impl = *s.impl_;
+    Law::compute(in, pr.history, out, [&impl](double e) { return impl.damping_of(e); });
+    const Vec3 fb = -out.force_on_a;
+    PairSide& sa = const_cast<System&>(s).pair_side_[2 * static_cast<size_t>(p)];
+    PairSide& sb = const_cast<System&>(s).pair_side_[2 * static_cast<size_t>(p) + 1];
+    sa.force = out.force_on_a;
+    sa.torque = arm_a.cross(out.force_on_a) + out.elastic_rolling_torque_a;
+    sa.rolling = out.rolling_torque_a;
+    sb.force = fb;
+    sb.torque = arm_b.cross(fb) + (-out.elastic_rolling_torque_a);
+    sb.rolling = out.rolling_torque_b;
+  }
+
+  // The pairs [p0, p1) between one pair of bodies. A lone pair takes the whole body-pair mass; several
+  // simultaneous contacts between two rigid bodies each damp with their stiffness share of it, so that
+  // together they damp like one contact of the summed stiffness.
+  template <class Law>
+  static void pair_group(const PairContext& cx, System& s, int p0, int p1) {
+    if (p1 - p0 == 1) {
+      PairGeometry g;
+      const bool touching = pair_geometry(s, s.pairs_[p0], g);
+      s.pair_touch_[p0] = touching;
+      if (touching)
+        pair_contact<Law>(cx, p0, s.pairs_[p0], g, 1.0);
+      else
+        s.pairs_[p0].history = ContactHistory{};
+      return;
+    }
+    double sum = 0;
+    for (int p = p0; p < p1; ++p) {
+      PairGeometry& g = s.pair_geometry_[p];
+      const Pair& pr = s.pairs_[p];
+      const bool touching = pair_geometry(s, pr, g);
+      s.pair_touch_[p] = touching;
+      if (!touching) continue;
+      const PairCoefficients& c = s.coeffs_[s.mat_[s.m_body_[pr.a]] * cx.nm + s.mat_[s.m_body_[pr.b]]];
+      s.pair_stiffness_[p] = 2.0 * c.youngs_eff * g.sqrt_rd;  // hertz_normal_stiffness
+      sum += s.pair_stiffness_[p];
+    }
+    for (int p = p0; p < p1; ++p) {
+      if (!s.pair_touch_[p]) {
+        s.pairs_[p].history = ContactHistory{};
+        continue;
+      }
+      pair_contact<Law>(cx, p, s.pairs_[p], s.pair_geometry_[p], s.pair_stiffness_[p] / sum);
+    }
   }
 
   template <class Law>
   static void pair_forces(System& s) {
-    const int np = static_cast<int>(s.pairs_.size());
     const int ng = static_cast<int>(s.group_start_.size()) - 1;
-    const int nm = s.materials_.size();
-    auto& st = s.pair_state_;
-    // Pass 1: geometry and normal stiffness of every listed pair.
-#pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if(s.settings_.threads > 1)
-    for (int p = 0; p < np; ++p) {
-      const Pair& pr = s.pairs_[p];
-      const Vec3 d = s.m_pos_[pr.a] - s.m_pos_[pr.b];
-      const double rsum = s.m_radius_[pr.a] + s.m_radius_[pr.b];
-      const double d2 = d.squaredNorm();
-      PairState& ps = st[p];
-      if (d2 >= rsum * rsum) {
-        ps.overlap = 0;
-        ps.stiffness = 0;
-        continue;
-      }
-      const double dist = std::sqrt(d2);
-      ps.overlap = rsum - dist;
-      ps.normal = dist > 0 ? Vec3(d / dist) : Vec3(0, 0, 1);
-      const double reff = s.m_radius_[pr.a] * s.m_radius_[pr.b] / rsum;
-      const PairCoefficients& c = s.coeffs_[s.mat_[s.m_body_[pr.a]] * nm + s.mat_[s.m_body_[pr.b]]];
-      ps.stiffness = hertz_normal_stiffness(c.youngs_eff, reff, ps.overlap);
-    }
-    // Pass 2: each contact damps with its stiffness share of the body-pair mass, so that n simultaneous
-    // contacts between two rigid bodies damp like one contact of the summed stiffness.
-    if (ng == np) {
-#pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if(s.settings_.threads > 1)
-      for (int p = 0; p < np; ++p) st[p].share = 1.0;
-    } else {
-#pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if(s.settings_.threads > 1)
-      for (int g = 0; g < ng; ++g) {
-        double sum = 0;
-        for (int p = s.group_start_[g]; p < s.group_start_[g + 1]; ++p) sum += st[p].stiffness;
-        for (int p = s.group_start_[g]; p < s.group_start_[g + 1]; ++p)
-          st[p].share = sum > 0 ? st[p].stiffness / sum : 0;
-      }
-    }
-    // Pass 3: forces.
-    const Impl& impl = *s.impl_;
-    auto damping = [&impl](double e) { return impl.damping_of(e); };
-    const double dt = s.dt_;
-    const RollingArm arm_mode = s.settings_.rolling_arm;
-#pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if(s.settings_.threads > 1)
-    for (int p = 0; p < np; ++p) {
-      Pair& pr = s.pairs_[p];
-      PairState& ps = st[p];
-      if (ps.overlap <= 0) {
-        pr.history = ContactHistory{};
-        continue;
-      }
-      const int ba = s.m_body_[pr.a], bb = s.m_body_[pr.b];
-      const double ra = s.m_radius_[pr.a], rb = s.m_radius_[pr.b];
-      const Vec3 point = s.m_pos_[pr.b] + ps.normal * (rb - 0.5 * ps.overlap);
-      const Vec3 wa = s.omega_[ba], wb = s.omega_[bb];
-      const Vec3 arm_a = point - s.pos_[ba], arm_b = point - s.pos_[bb];
-      ContactInput in;
-      in.overlap = ps.overlap;
-      in.normal = ps.normal;
-      in.relative_velocity = (s.vel_[ba] + wa.cross(arm_a)) - (s.vel_[bb] + wb.cross(arm_b));
-      in.omega_a = wa;
-      in.omega_b = wb;
-      in.arm_a = arm(arm_a, wa, arm_mode);
-      in.arm_b = arm(arm_b, wb, arm_mode);
-      in.radius_eff = ra * rb / (ra + rb);
-      const double ma = s.mass_[ba], mb = s.mass_[bb];
-      in.mass_eff = ma * mb / (ma + mb) * ps.share;
-      in.dt = dt;
-      in.coeffs = &s.coeffs_[s.mat_[ba] * nm + s.mat_[bb]];
-      in.b_is_wall = false;
-      ContactOutput out;
-      Law::compute(in, pr.history, out, damping);
-      ps.force_on_a = out.force_on_a;
-      ps.point = point;
-      ps.rolling_a = out.rolling_torque_a;
-      ps.rolling_b = out.rolling_torque_b;
-      ps.elastic_rolling_a = out.elastic_rolling_torque_a;
-    }
+    const PairContext cx{&s, s.materials_.size(), s.dt_, s.settings_.rolling_arm};
+#pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if (s.settings_.threads > 1)
+    for (int g = 0; g < ng; ++g) pair_group<Law>(cx, s, s.group_start_[g], s.group_start_[g + 1]);
     // Gather per body in a fixed order.
     const int nb = s.num_bodies();
-#pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if(s.settings_.threads > 1)
+#pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if (s.settings_.threads > 1)
     for (int i = 0; i < nb; ++i) {
       Vec3 f = Vec3::Zero(), t = Vec3::Zero(), tr = Vec3::Zero();
       int contacts = 0;
       for (int k = s.body_pair_start_[i]; k < s.body_pair_start_[i + 1]; ++k) {
         const int code = s.body_pair_list_[k];
-        const PairState& ps = st[code >> 1];
-        if (ps.overlap <= 0) continue;
+        if (!s.pair_touch_[code >> 1]) continue;
         ++contacts;
-        const double sign = (code & 1) ? -1.0 : 1.0;
-        const Vec3 fi = sign * ps.force_on_a;
-        f += fi;
-        t += (ps.point - s.pos_[i]).cross(fi) + sign * ps.elastic_rolling_a;
-        tr += (code & 1) ? ps.rolling_b : ps.rolling_a;
+        const PairSide& side = s.pair_side_[code];
+        f += side.force;
+        t += side.torque;
+        tr += side.rolling;
       }
       s.force_[i] += f;
       s.torque_[i] += t;
@@ -194,22 +217,28 @@ struct System::Impl {
     auto damping = [&impl](double e) { return impl.damping_of(e); };
     const double dt = s.dt_;
     const RollingArm arm_mode = s.settings_.rolling_arm;
-#pragma omp parallel num_threads(s.settings_.threads) if(s.settings_.threads > 1)
+#pragma omp parallel num_threads(s.settings_.threads) if (s.settings_.threads > 1)
     {
       std::vector<WallHit> hits;
       struct Touch {
         int member, wall, feature;
         Vec3 normal, point;
-        double overlap, stiffness;
+        double overlap, sqrt_rd, stiffness;
       };
       std::vector<Touch> touches;
       std::vector<double> stiffness_sum(nw);
       std::array<WallSlot, kWallSlots> old_slots;
 #pragma omp for schedule(static)
       for (int i = 0; i < nb; ++i) {
-        touches.clear();
         const std::uint64_t mask = s.b_wall_mask_[i];
         const int m0 = s.b_first_[i], m1 = m0 + s.b_count_[i];
+        if (mask == 0) {
+          // No candidate wall: nothing touches, so only stale histories need clearing.
+          clear_wall_slots(s, m0, m1);
+          s.b_wall_contacts_[i] = 0;
+          continue;
+        }
+        touches.clear();
         if (mask != 0) {
           for (int m = m0; m < m1; ++m) {
             for (int w = 0; w < nw; ++w) {
@@ -227,7 +256,8 @@ struct System::Impl {
                 t.overlap = -h.gap;
                 t.point = s.m_pos_[m] - t.normal * (s.m_radius_[m] - 0.5 * t.overlap);
                 const PairCoefficients& c = s.coeffs_[s.mat_[i] * nm + wall.material()];
-                t.stiffness = hertz_normal_stiffness(c.youngs_eff, s.m_radius_[m], t.overlap);
+                t.sqrt_rd = std::sqrt(s.m_radius_[m] * t.overlap);
+                t.stiffness = 2.0 * c.youngs_eff * t.sqrt_rd;  // hertz_normal_stiffness
                 touches.push_back(t);
               }
             }
@@ -255,11 +285,14 @@ struct System::Impl {
             const Vec3 arm_i = t.point - s.pos_[i];
             ContactInput in;
             in.overlap = t.overlap;
+            in.sqrt_rd = t.sqrt_rd;
             in.normal = t.normal;
             in.relative_velocity = s.vel_[i] + wi.cross(arm_i) - wall.velocity_at(t.point);
             in.omega_a = wi;
             in.omega_b = wall.motion().angular_velocity;
-            in.arm_a = arm(arm_i, wi, arm_mode);
+            in.omega_a_norm = s.omega_norm_[i];
+            in.omega_b_norm = in.omega_b.norm();
+            in.arm_a = arm(arm_i, s.omega_axis_[i], in.omega_a_norm, arm_mode);
             in.arm_b = 0;
             in.radius_eff = s.m_radius_[m];
             in.mass_eff = s.mass_[i] * (stiffness_sum[t.wall] > 0 ? t.stiffness / stiffness_sum[t.wall] : 0);
@@ -284,10 +317,25 @@ struct System::Impl {
         s.b_contacts_[i] += static_cast<int>(touches.size());
       }
     }
-    // Reaction on the walls, summed in member order.
+    // Reaction on the walls, summed in member order (bodies without wall contact hold no used slot).
     std::fill(s.wall_force_.begin(), s.wall_force_.end(), Vec3::Zero());
-    for (const WallSlot& slot : s.wall_slots_)
-      if (slot.wall >= 0) s.wall_force_[slot.wall] -= slot.force;
+    for (int i = 0; i < nb; ++i) {
+      if (s.b_wall_contacts_[i] == 0) continue;
+      const auto first = s.wall_slots_.begin() + static_cast<std::ptrdiff_t>(s.b_first_[i]) * kWallSlots;
+      const auto last = first + static_cast<std::ptrdiff_t>(s.b_count_[i]) * kWallSlots;
+      for (auto slot = first; slot != last; ++slot)
+        if (slot->wall >= 0) s.wall_force_[slot->wall] -= slot->force;
+    }
+  }
+
+  // Empties the wall slots of members [m0, m1). Used slots are packed from the front of each member's
+  // block, so an unused first slot means the whole block is already empty.
+  static void clear_wall_slots(System& s, int m0, int m1) {
+    for (int m = m0; m < m1; ++m) {
+      WallSlot* slots = &s.wall_slots_[static_cast<size_t>(m) * kWallSlots];
+      if (slots[0].wall < 0) continue;
+      std::fill(slots, slots + kWallSlots, WallSlot{});
+    }
   }
 
   template <class Rolling, class Cohesion>
@@ -298,13 +346,22 @@ struct System::Impl {
   }
   template <class Rolling>
   void select(bool cohesion) {
-    if (cohesion) select<Rolling, LinearCohesion>(); else select<Rolling, NoCohesion>();
+    if (cohesion)
+      select<Rolling, LinearCohesion>();
+    else
+      select<Rolling, NoCohesion>();
   }
   void select(RollingModel rolling, bool cohesion) {
     switch (rolling) {
-      case RollingModel::kNone: select<NoRolling>(cohesion); break;
-      case RollingModel::kConstantTorque: select<ConstantDirectionalTorqueRolling>(cohesion); break;
-      case RollingModel::kElasticPlastic: select<ElasticPlasticRolling>(cohesion); break;
+      case RollingModel::kNone:
+        select<NoRolling>(cohesion);
+        break;
+      case RollingModel::kConstantTorque:
+        select<ConstantDirectionalTorqueRolling>(cohesion);
+        break;
+      case RollingModel::kElasticPlastic:
+        select<ElasticPlasticRolling>(cohesion);
+        break;
     }
   }
 };
@@ -334,7 +391,8 @@ int System::add_body(int template_id, int material, const Vec3& position, const 
   mass_.push_back(t.mass);
   inertia_.push_back(t.principal_inertia);
   const Vec3& I = t.principal_inertia;
-  b_isotropic_.push_back(std::abs(I.x() - I.y()) <= 1e-12 * I.x() && std::abs(I.x() - I.z()) <= 1e-12 * I.x());
+  b_isotropic_.push_back(std::abs(I.x() - I.y()) <= 1e-12 * I.x() &&
+                         std::abs(I.x() - I.z()) <= 1e-12 * I.x());
   // Angular momentum in the world frame: L = R I R^T omega.
   const Vec3 wb = quat_.back().conjugate() * angular_velocity;
   angmom_.push_back(quat_.back() * Vec3(I.x() * wb.x(), I.y() * wb.y(), I.z() * wb.z()));
@@ -391,10 +449,22 @@ void System::remove_bodies(const std::function<bool(int)>& pred) {
       if (body_map[i] >= 0) v[j++] = v[i];
     v.resize(nb_new);
   };
-  compact_b(pos_); compact_b(vel_); compact_b(angmom_); compact_b(force_); compact_b(torque_);
-  compact_b(rolling_torque_); compact_b(quat_); compact_b(mass_); compact_b(inertia_); compact_b(tmpl_);
-  compact_b(mat_); compact_b(b_count_); compact_b(b_contacts_); compact_b(b_wall_contacts_);
-  compact_b(b_isotropic_); compact_b(b_wall_mask_);
+  compact_b(pos_);
+  compact_b(vel_);
+  compact_b(angmom_);
+  compact_b(force_);
+  compact_b(torque_);
+  compact_b(rolling_torque_);
+  compact_b(quat_);
+  compact_b(mass_);
+  compact_b(inertia_);
+  compact_b(tmpl_);
+  compact_b(mat_);
+  compact_b(b_count_);
+  compact_b(b_contacts_);
+  compact_b(b_wall_contacts_);
+  compact_b(b_isotropic_);
+  compact_b(b_wall_mask_);
   const int nm = num_members();
   auto compact_m = [&](auto& v) {
     int j = 0;
@@ -402,14 +472,19 @@ void System::remove_bodies(const std::function<bool(int)>& pred) {
       if (member_map[i] >= 0) v[j++] = v[i];
     v.resize(nm_new);
   };
-  compact_m(m_body_); compact_m(m_radius_); compact_m(m_offset_); compact_m(m_pos_); compact_m(m_pos_at_build_);
+  compact_m(m_body_);
+  compact_m(m_radius_);
+  compact_m(m_offset_);
+  compact_m(m_pos_);
+  compact_m(m_pos_at_build_);
   compact_m(m_arm_);
   for (auto& b : m_body_) b = body_map[b];
   {
     size_t j = 0;
     for (int i = 0; i < nm; ++i)
       if (member_map[i] >= 0)
-        for (int k = 0; k < kWallSlots; ++k) wall_slots_[j++] = wall_slots_[static_cast<size_t>(i) * kWallSlots + k];
+        for (int k = 0; k < kWallSlots; ++k)
+          wall_slots_[j++] = wall_slots_[static_cast<size_t>(i) * kWallSlots + k];
     wall_slots_.resize(j);
   }
   b_first_.resize(nb_new);
@@ -421,7 +496,8 @@ void System::remove_bodies(const std::function<bool(int)>& pred) {
   std::vector<Pair> kept;
   kept.reserve(pairs_.size());
   for (const Pair& p : pairs_)
-    if (member_map[p.a] >= 0 && member_map[p.b] >= 0) kept.push_back({member_map[p.a], member_map[p.b], p.history});
+    if (member_map[p.a] >= 0 && member_map[p.b] >= 0)
+      kept.push_back({member_map[p.a], member_map[p.b], p.history});
   pairs_ = std::move(kept);
   needs_rebuild_ = true;
 }
@@ -461,7 +537,8 @@ double System::rayleigh_time() const {
     for (const auto& tp : templates_)
       for (int k = 0; k < materials_.size(); ++k) {
         const Material& mat = materials_[k];
-        t = std::min(t, dem::rayleigh_time(tp.min_member_radius(), mat.density, mat.shear_modulus, mat.poisson_ratio));
+        t = std::min(
+            t, dem::rayleigh_time(tp.min_member_radius(), mat.density, mat.shear_modulus, mat.poisson_ratio));
       }
   return t;
 }
@@ -524,7 +601,8 @@ void System::initialize() {
       throw SimulationError(msg.str());
     }
   } else {
-    if (!std::isfinite(tr)) throw SimulationError("cannot choose a time step: the system has no bodies or templates");
+    if (!std::isfinite(tr))
+      throw SimulationError("cannot choose a time step: the system has no bodies or templates");
     dt_ = settings_.rayleigh_fraction * tr;
   }
   skin_ = skin();
@@ -534,7 +612,7 @@ void System::initialize() {
 
 void System::update_members() {
   const int nb = num_bodies();
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if(settings_.threads > 1)
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
   for (int i = 0; i < nb; ++i) {
     const int m0 = b_first_[i], m1 = m0 + b_count_[i];
     if (b_count_[i] == 1 && m_offset_[m0].squaredNorm() == 0) {
@@ -552,7 +630,9 @@ void System::update_members() {
 double System::max_member_displacement() const {
   const int nm = num_members();
   double d2 = 0;
-#pragma omp parallel for schedule(static) reduction(max : d2) num_threads(settings_.threads) if(settings_.threads > 1)
+#pragma omp parallel for schedule(static) reduction(max   \
+                                                    : d2) \
+    num_threads(settings_.threads) if (settings_.threads > 1)
   for (int m = 0; m < nm; ++m) d2 = std::max(d2, (m_pos_[m] - m_pos_at_build_[m]).squaredNorm());
   return std::sqrt(d2);
 }
@@ -600,7 +680,7 @@ void System::rebuild() {
     const int nthreads = settings_.threads;
     std::vector<std::vector<Pair>> per_thread(nthreads);
     const double skin = skin_;
-#pragma omp parallel num_threads(nthreads) if(nthreads > 1)
+#pragma omp parallel num_threads(nthreads) if (nthreads > 1)
     {
       auto& out = per_thread[omp_get_thread_num()];
 #pragma omp for schedule(static)
@@ -616,7 +696,8 @@ void System::rebuild() {
                 const int b = sorted[k];
                 if (b <= a || m_body_[b] == ba) continue;
                 const double reach = m_radius_[a] + m_radius_[b] + skin;
-                if ((m_pos_[a] - m_pos_[b]).squaredNorm() < reach * reach) out.push_back({a, b, ContactHistory{}});
+                if ((m_pos_[a] - m_pos_[b]).squaredNorm() < reach * reach)
+                  out.push_back({a, b, ContactHistory{}});
               }
             }
       }
@@ -645,10 +726,14 @@ void System::rebuild() {
     }
   }
   pairs_ = std::move(fresh);
-  pair_state_.assign(pairs_.size(), PairState{});
+  pair_side_.resize(2 * pairs_.size());
+  pair_touch_.assign(pairs_.size(), 0);
+  pair_geometry_.resize(pairs_.size());
+  pair_stiffness_.assign(pairs_.size(), 0.0);
   group_start_.clear();
   for (size_t p = 0; p < pairs_.size(); ++p) {
-    if (p == 0 || m_body_[pairs_[p].a] != m_body_[pairs_[p - 1].a] || m_body_[pairs_[p].b] != m_body_[pairs_[p - 1].b])
+    if (p == 0 || m_body_[pairs_[p].a] != m_body_[pairs_[p - 1].a] ||
+        m_body_[pairs_[p].b] != m_body_[pairs_[p - 1].b])
       group_start_.push_back(static_cast<int>(p));
   }
   group_start_.push_back(static_cast<int>(pairs_.size()));
@@ -670,7 +755,7 @@ void System::rebuild() {
   // Candidate walls per body: the wall comes within the skin of the body's bounding sphere (the
   // geometry's own query, so an infinite plane is a candidate only for bodies near it).
   const int nw = num_walls();
-#pragma omp parallel num_threads(settings_.threads) if(settings_.threads > 1)
+#pragma omp parallel num_threads(settings_.threads) if (settings_.threads > 1)
   {
     std::vector<WallHit> hits;
 #pragma omp for schedule(static)
@@ -695,9 +780,14 @@ void System::compute_forces() {
   const int nb = num_bodies();
   const Vec3 g = settings_.gravity;
   omega_.resize(nb);
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if(settings_.threads > 1)
+  omega_norm_.resize(nb);
+  omega_axis_.resize(nb);
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
   for (int i = 0; i < nb; ++i) {
     omega_[i] = angular_velocity(i);
+    // Once per body rather than once per contact: the rolling arm and torque need |omega| and its axis.
+    omega_norm_[i] = omega_[i].norm();
+    omega_axis_[i] = omega_norm_[i] > 0 ? Vec3(omega_[i] / omega_norm_[i]) : Vec3::Zero();
     force_[i] = mass_[i] * g;
     torque_[i].setZero();
     rolling_torque_[i].setZero();
@@ -709,7 +799,7 @@ void System::compute_forces() {
 
 void System::kick(double h) {
   const int nb = num_bodies();
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if(settings_.threads > 1)
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
   for (int i = 0; i < nb; ++i) {
     vel_[i] += force_[i] * (h / mass_[i]);
     angmom_[i] += torque_[i] * h;
@@ -719,7 +809,8 @@ void System::kick(double h) {
     const Vec3 w = angular_velocity(i);
     const double wn = w.norm();
     if (wn == 0) continue;
-    const Vec3 dw = b_isotropic_[i] ? Vec3(tr * (h / inertia_[i].x())) : world_inverse_inertia_times(quat_[i], inertia_[i], tr * h);
+    const Vec3 dw = b_isotropic_[i] ? Vec3(tr * (h / inertia_[i].x()))
+                                    : world_inverse_inertia_times(quat_[i], inertia_[i], tr * h);
     const double along = -dw.dot(w) / wn;  // reduction of |omega| along its direction
     const double scale = along > wn ? wn / along : 1.0;
     angmom_[i] += tr * (h * scale);
@@ -728,7 +819,7 @@ void System::kick(double h) {
 
 void System::drift(double h) {
   const int nb = num_bodies();
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if(settings_.threads > 1)
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
   for (int i = 0; i < nb; ++i) {
     pos_[i] += vel_[i] * h;
     if (b_count_[i] == 1 && m_offset_[b_first_[i]].squaredNorm() == 0 && b_isotropic_[i]) {

@@ -26,18 +26,18 @@ enum class RollingArm { kAcrossSpin, kCentreOfMass };
 
 struct SystemSettings {
   Vec3 gravity{0, 0, -9.81};
-  double timestep = 0;            // s; 0 = rayleigh_fraction * Rayleigh time of the smallest sphere
+  double timestep = 0;  // s; 0 = rayleigh_fraction * Rayleigh time of the smallest sphere
   double rayleigh_fraction = 0.2;
   double max_rayleigh_fraction = 0.5;  // larger steps are refused unless force_timestep
   bool force_timestep = false;
-  double skin = 0;                // m; 0 = 0.5 * smallest member radius, at least 0.1 mm... see skin()
+  double skin = 0;  // m; 0 = 0.5 * smallest member radius, at least 0.1 mm... see skin()
   RollingModel rolling = RollingModel::kConstantTorque;
   RollingArm rolling_arm = RollingArm::kAcrossSpin;
   RestitutionModel restitution_model = RestitutionModel::kExactHertz;
   // Bodies outside this box stop the run with an error (escaped or blown up). Empty box = no check.
   Vec3 domain_lo{0, 0, 0}, domain_hi{0, 0, 0};
   int threads = 1;
-  int check_every = 100;          // steps between blow-up checks
+  int check_every = 100;  // steps between blow-up checks
 };
 
 class SimulationError : public std::runtime_error {
@@ -63,8 +63,9 @@ class System {
   // --- set-up ---
   int add_template(ClumpTemplate t);
   const ClumpTemplate& body_template(int id) const { return templates_.at(id); }
-  int add_body(int template_id, int material, const Vec3& position, const Quat& orientation = Quat::Identity(),
-               const Vec3& velocity = Vec3::Zero(), const Vec3& angular_velocity = Vec3::Zero());
+  int add_body(int template_id, int material, const Vec3& position,
+               const Quat& orientation = Quat::Identity(), const Vec3& velocity = Vec3::Zero(),
+               const Vec3& angular_velocity = Vec3::Zero());
   int add_wall(Wall w);
   Wall& wall(int i) { return walls_.at(i); }
   const Wall& wall(int i) const { return walls_.at(i); }
@@ -140,7 +141,9 @@ class System {
 
   // Bodies (structure of arrays).
   std::vector<Vec3> pos_, vel_, angmom_, force_, torque_, rolling_torque_;
-  std::vector<Vec3> omega_;  // angular velocity at the force evaluation, computed once per step
+  std::vector<Vec3> omega_;         // angular velocity at the force evaluation, computed once per step
+  std::vector<double> omega_norm_;  // |omega_|
+  std::vector<Vec3> omega_axis_;    // omega_ / |omega_| (zero when not spinning)
 
   std::vector<Quat> quat_;
   std::vector<double> mass_;
@@ -151,24 +154,31 @@ class System {
   // Members.
   std::vector<int> m_body_;
   std::vector<double> m_radius_;
-  std::vector<Vec3> m_offset_;      // body frame
+  std::vector<Vec3> m_offset_;  // body frame
   std::vector<Vec3> m_pos_, m_pos_at_build_;
-  std::vector<Vec3> m_arm_;         // world offset from the body's centre of mass
+  std::vector<Vec3> m_arm_;  // world offset from the body's centre of mass
 
   // Member pairs (half list, sorted by body pair then members).
   struct Pair {
-    int a, b;          // members, body(a) < body(b)
+    int a, b;  // members, body(a) < body(b)
     ContactHistory history;
   };
   std::vector<Pair> pairs_;
-  std::vector<int> group_start_;   // pairs [group_start_[g], group_start_[g+1]) share a body pair
-  struct PairState {
-    Vec3 normal;
-    double overlap, stiffness, share;
-    Vec3 force_on_a, point;
-    Vec3 rolling_a, rolling_b, elastic_rolling_a;
+  std::vector<int> group_start_;  // pairs [group_start_[g], group_start_[g+1]) share a body pair
+  // What one touching pair adds to one of its bodies; entries 2p (body of a) and 2p + 1 (body of b),
+  // the codes of body_pair_list_, so the gather reads them without a sign or a branch.
+  struct PairSide {
+    Vec3 force, torque, rolling;
   };
-  std::vector<PairState> pair_state_;
+  std::vector<PairSide> pair_side_;
+  std::vector<char> pair_touch_;  // pair overlaps in the last force evaluation
+  // Scratch for body pairs with several member pairs (clumps), which need all stiffnesses first.
+  struct PairGeometry {
+    Vec3 normal;  // unit, from b to a
+    double overlap, radius_eff, sqrt_rd;
+  };
+  std::vector<PairGeometry> pair_geometry_;
+  std::vector<double> pair_stiffness_;
   // Per body: the pairs it takes part in (CSR), as pair index * 2 + (is_b).
   std::vector<int> body_pair_start_, body_pair_list_;
 
