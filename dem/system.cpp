@@ -391,6 +391,7 @@ int System::add_body(int template_id, int material, const Vec3& position, const 
   mass_.push_back(t.mass);
   inertia_.push_back(t.principal_inertia);
   const Vec3& I = t.principal_inertia;
+  b_centred_.push_back(t.members.size() == 1 && t.members[0].offset.squaredNorm() == 0);
   b_isotropic_.push_back(std::abs(I.x() - I.y()) <= 1e-12 * I.x() &&
                          std::abs(I.x() - I.z()) <= 1e-12 * I.x());
   // Angular momentum in the world frame: L = R I R^T omega.
@@ -464,6 +465,7 @@ void System::remove_bodies(const std::function<bool(int)>& pred) {
   compact_b(b_contacts_);
   compact_b(b_wall_contacts_);
   compact_b(b_isotropic_);
+  compact_b(b_centred_);
   compact_b(b_wall_mask_);
   const int nm = num_members();
   auto compact_m = [&](auto& v) {
@@ -502,8 +504,7 @@ void System::remove_bodies(const std::function<bool(int)>& pred) {
   needs_rebuild_ = true;
 }
 
-Vec3 System::angular_velocity(int i) const {
-  if (b_isotropic_[i]) return angmom_[i] / inertia_[i].x();
+Vec3 System::anisotropic_angular_velocity(int i) const {
   return world_inverse_inertia_times(quat_[i], inertia_[i], angmom_[i]);
 }
 
@@ -610,30 +611,28 @@ void System::initialize() {
   needs_rebuild_ = true;
 }
 
-void System::update_members() {
+// Places the members of every body; returns how far a member has moved at most since the last
+// neighbour-list build.
+double System::update_members() {
   const int nb = num_bodies();
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
+  double d2 = 0;
+#pragma omp parallel for schedule(static) reduction(max   \
+                                                    : d2) \
+    num_threads(settings_.threads) if (settings_.threads > 1)
   for (int i = 0; i < nb; ++i) {
     const int m0 = b_first_[i], m1 = m0 + b_count_[i];
-    if (b_count_[i] == 1 && m_offset_[m0].squaredNorm() == 0) {
+    if (b_centred_[i]) {
       m_pos_[m0] = pos_[i];
+      d2 = std::max(d2, (m_pos_[m0] - m_pos_at_build_[m0]).squaredNorm());
       continue;
     }
     const Mat3 r = quat_[i].toRotationMatrix();
     for (int m = m0; m < m1; ++m) {
       m_arm_[m] = r * m_offset_[m];
       m_pos_[m] = pos_[i] + m_arm_[m];
+      d2 = std::max(d2, (m_pos_[m] - m_pos_at_build_[m]).squaredNorm());
     }
   }
-}
-
-double System::max_member_displacement() const {
-  const int nm = num_members();
-  double d2 = 0;
-#pragma omp parallel for schedule(static) reduction(max   \
-                                                    : d2) \
-    num_threads(settings_.threads) if (settings_.threads > 1)
-  for (int m = 0; m < nm; ++m) d2 = std::max(d2, (m_pos_[m] - m_pos_at_build_[m]).squaredNorm());
   return std::sqrt(d2);
 }
 
@@ -797,39 +796,49 @@ void System::compute_forces() {
   impl_->wall_kernel(*this);
 }
 
+void System::kick_body(int i, double h) {
+  vel_[i] += force_[i] * (h / mass_[i]);
+  angmom_[i] += torque_[i] * h;
+  // Rolling resistance may stop a rotation but never reverse it within the step.
+  const Vec3 tr = rolling_torque_[i];
+  if (tr.squaredNorm() == 0) return;
+  const Vec3 w = angular_velocity(i);
+  const double wn = w.norm();
+  if (wn == 0) return;
+  const Vec3 dw = b_isotropic_[i] ? Vec3(tr * (h / inertia_[i].x()))
+                                  : world_inverse_inertia_times(quat_[i], inertia_[i], tr * h);
+  const double along = -dw.dot(w) / wn;  // reduction of |omega| along its direction
+  const double scale = along > wn ? wn / along : 1.0;
+  angmom_[i] += tr * (h * scale);
+}
+
+void System::drift_body(int i, double h) {
+  pos_[i] += vel_[i] * h;
+  if (b_centred_[i] && b_isotropic_[i]) {
+    // A plain sphere: orientation only for output, exact rotation about omega.
+    const Vec3 w = angmom_[i] / inertia_[i].x();
+    const double a = w.norm() * h;
+    if (a > 0) quat_[i] = (Quat(Eigen::AngleAxisd(a, w.normalized())) * quat_[i]).normalized();
+    return;
+  }
+  free_rotation(quat_[i], angmom_[i], inertia_[i], h);
+}
+
 void System::kick(double h) {
   const int nb = num_bodies();
 #pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-  for (int i = 0; i < nb; ++i) {
-    vel_[i] += force_[i] * (h / mass_[i]);
-    angmom_[i] += torque_[i] * h;
-    // Rolling resistance may stop a rotation but never reverse it within the step.
-    const Vec3 tr = rolling_torque_[i];
-    if (tr.squaredNorm() == 0) continue;
-    const Vec3 w = angular_velocity(i);
-    const double wn = w.norm();
-    if (wn == 0) continue;
-    const Vec3 dw = b_isotropic_[i] ? Vec3(tr * (h / inertia_[i].x()))
-                                    : world_inverse_inertia_times(quat_[i], inertia_[i], tr * h);
-    const double along = -dw.dot(w) / wn;  // reduction of |omega| along its direction
-    const double scale = along > wn ? wn / along : 1.0;
-    angmom_[i] += tr * (h * scale);
-  }
+  for (int i = 0; i < nb; ++i) kick_body(i, h);
 }
 
-void System::drift(double h) {
+// One pass for the closing half kick of the previous step (when `close_previous`), this step's opening
+// half kick and the drift: each body's updates are the same as in separate passes, in the same order.
+void System::kick_drift(double h, bool close_previous) {
   const int nb = num_bodies();
 #pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
   for (int i = 0; i < nb; ++i) {
-    pos_[i] += vel_[i] * h;
-    if (b_count_[i] == 1 && m_offset_[b_first_[i]].squaredNorm() == 0 && b_isotropic_[i]) {
-      // A plain sphere: orientation only for output, exact rotation about omega.
-      const Vec3 w = angmom_[i] / inertia_[i].x();
-      const double a = w.norm() * h;
-      if (a > 0) quat_[i] = (Quat(Eigen::AngleAxisd(a, w.normalized())) * quat_[i]).normalized();
-      continue;
-    }
-    free_rotation(quat_[i], angmom_[i], inertia_[i], h);
+    if (close_previous) kick_body(i, 0.5 * h);
+    kick_body(i, 0.5 * h);
+    drift_body(i, h);
   }
 }
 
@@ -858,18 +867,21 @@ void System::step(std::int64_t n) {
     compute_forces();
   }
   const double h = dt_;
+  bool open_kick = false;  // the previous step's closing half kick is still to be applied
   for (std::int64_t s = 0; s < n; ++s) {
-    kick(0.5 * h);
-    drift(h);
+    kick_drift(h, open_kick);
     for (size_t w = 0; w < walls_.size(); ++w)
       if (walls_[w].is_moving()) wall_moved_ = std::max(wall_moved_, walls_[w].advance(h, wall_extent_[w]));
-    update_members();
-    if (needs_rebuild_ || max_member_displacement() + wall_moved_ > 0.5 * skin_) rebuild();
+    const double moved = update_members();
+    if (needs_rebuild_ || moved + wall_moved_ > 0.5 * skin_) rebuild();
     compute_forces();
-    kick(0.5 * h);
     time_ += h;
     ++step_count_;
-    if (settings_.check_every > 0 && step_count_ % settings_.check_every == 0) check_state();
+    const bool check = settings_.check_every > 0 && step_count_ % settings_.check_every == 0;
+    // The closing half kick is merged into the next step's pass unless the state is looked at first.
+    open_kick = s + 1 < n && !check;
+    if (!open_kick) kick(0.5 * h);
+    if (check) check_state();
   }
 }
 

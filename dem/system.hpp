@@ -90,7 +90,10 @@ class System {
   int num_members() const { return static_cast<int>(m_body_.size()); }
   const Vec3& position(int i) const { return pos_[i]; }
   const Vec3& velocity(int i) const { return vel_[i]; }
-  Vec3 angular_velocity(int i) const;
+  Vec3 angular_velocity(int i) const {
+    if (b_isotropic_[i]) return angmom_[i] / inertia_[i].x();
+    return anisotropic_angular_velocity(i);
+  }
   const Quat& orientation(int i) const { return quat_[i]; }
   double mass(int i) const { return mass_[i]; }
   int template_of(int i) const { return tmpl_[i]; }
@@ -128,10 +131,12 @@ class System {
   void rebuild();
   void compute_forces();
   void check_state() const;
-  void update_members();
+  Vec3 anisotropic_angular_velocity(int i) const;
+  double update_members();
+  void kick_body(int i, double h);
+  void drift_body(int i, double h);
   void kick(double h);
-  void drift(double h);
-  double max_member_displacement() const;
+  void kick_drift(double h, bool close_previous);
 
   MaterialTable materials_;
   SystemSettings settings_;
@@ -150,6 +155,7 @@ class System {
   std::vector<Vec3> inertia_;  // principal, body frame
   std::vector<int> tmpl_, mat_, b_first_, b_count_, b_contacts_, b_wall_contacts_;
   std::vector<char> b_isotropic_;
+  std::vector<char> b_centred_;  // a single member at the centre of mass (a plain sphere)
 
   // Members.
   std::vector<int> m_body_;
