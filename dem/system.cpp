@@ -60,7 +60,7 @@ struct System::Impl {
   using PairSide = System::PairSide;
   using Kernel = void (*)(System&);
   Kernel pair_kernel = nullptr;
-  Kernel wall_kernel = nullptr;
+  Kernel body_kernel = nullptr;
   std::vector<double> beta_table_e, beta_table_b;  // for velocity-dependent restitution
 
   double damping_of(double e) const {
@@ -185,138 +185,162 @@ struct System::Impl {
     const PairContext cx{&s, s.materials_.size(), s.dt_, s.settings_.rolling_arm};
 #pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if (s.settings_.threads > 1)
     for (int g = 0; g < ng; ++g) pair_group<Law>(cx, s, s.group_start_[g], s.group_start_[g + 1]);
-    // Gather per body in a fixed order.
-    const int nb = s.num_bodies();
-#pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if (s.settings_.threads > 1)
-    for (int i = 0; i < nb; ++i) {
-      Vec3 f = Vec3::Zero(), t = Vec3::Zero(), tr = Vec3::Zero();
-      int contacts = 0;
-      for (int k = s.body_pair_start_[i]; k < s.body_pair_start_[i + 1]; ++k) {
-        const int code = s.body_pair_list_[k];
-        if (!s.pair_touch_[code >> 1]) continue;
-        ++contacts;
-        const PairSide& side = s.pair_side_[code];
-        f += side.force;
-        t += side.torque;
-        tr += side.rolling;
-      }
-      s.force_[i] += f;
-      s.torque_[i] += t;
-      s.rolling_torque_[i] += tr;
-      s.b_contacts_[i] = contacts;
-    }
   }
 
+  // Gravity, force fields and the member-pair contributions of body i, summed in a fixed order.
+  static void gather_body(System& s, int i) {
+    s.force_[i] = s.mass_[i] * s.settings_.gravity;
+    s.torque_[i].setZero();
+    s.rolling_torque_[i].setZero();
+    for (const auto& field : s.fields_) field->apply(i, s, s.force_[i], s.torque_[i]);
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero(), tr = Vec3::Zero();
+    int contacts = 0;
+    for (int k = s.body_pair_start_[i]; k < s.body_pair_start_[i + 1]; ++k) {
+      const int code = s.body_pair_list_[k];
+      if (!s.pair_touch_[code >> 1]) continue;
+      ++contacts;
+      const PairSide& side = s.pair_side_[code];
+      f += side.force;
+      t += side.torque;
+      tr += side.rolling;
+    }
+    s.force_[i] += f;
+    s.torque_[i] += t;
+    s.rolling_torque_[i] += tr;
+    s.b_contacts_[i] = contacts;
+  }
+
+  struct WallTouch {
+    int member, wall, feature;
+    Vec3 normal, point;
+    double overlap, sqrt_rd, stiffness;
+  };
+  // Per-thread scratch of the wall contact search.
+  struct WallScratch {
+    explicit WallScratch(int nw) : stiffness_sum(nw) {}
+    std::vector<WallHit> hits;
+    std::vector<WallTouch> touches;
+    std::vector<double> stiffness_sum;
+    std::array<WallSlot, kWallSlots> old_slots;
+  };
+
+  // Wall contacts of body i, added to its force and torque after the member pairs.
   template <class Law>
-  static void wall_forces(System& s) {
-    const int nb = s.num_bodies();
+  static void wall_contacts(System& s, int i, WallScratch& scratch) {
     const int nw = s.num_walls();
-    if (nw == 0) return;
     const int nm = s.materials_.size();
     const Impl& impl = *s.impl_;
     auto damping = [&impl](double e) { return impl.damping_of(e); };
     const double dt = s.dt_;
     const RollingArm arm_mode = s.settings_.rolling_arm;
-#pragma omp parallel num_threads(s.settings_.threads) if (s.settings_.threads > 1)
-    {
-      std::vector<WallHit> hits;
-      struct Touch {
-        int member, wall, feature;
-        Vec3 normal, point;
-        double overlap, sqrt_rd, stiffness;
-      };
-      std::vector<Touch> touches;
-      std::vector<double> stiffness_sum(nw);
-      std::array<WallSlot, kWallSlots> old_slots;
-#pragma omp for schedule(static)
-      for (int i = 0; i < nb; ++i) {
-        const std::uint64_t mask = s.b_wall_mask_[i];
-        const int m0 = s.b_first_[i], m1 = m0 + s.b_count_[i];
-        if (mask == 0) {
-          // No candidate wall: nothing touches, so only stale histories need clearing.
-          clear_wall_slots(s, m0, m1);
-          s.b_wall_contacts_[i] = 0;
-          continue;
-        }
-        touches.clear();
-        if (mask != 0) {
-          for (int m = m0; m < m1; ++m) {
-            for (int w = 0; w < nw; ++w) {
-              if (!(mask >> w & 1u)) continue;
-              const Wall& wall = s.walls_[w];
-              hits.clear();
-              wall.geometry().query(wall.to_local(s.m_pos_[m]), s.m_radius_[m], 0.0, hits);
-              for (const WallHit& h : hits) {
-                if (h.gap >= 0) continue;
-                Touch t;
-                t.member = m;
-                t.wall = w;
-                t.feature = h.feature;
-                t.normal = wall.direction_to_world(h.normal);
-                t.overlap = -h.gap;
-                t.point = s.m_pos_[m] - t.normal * (s.m_radius_[m] - 0.5 * t.overlap);
-                const PairCoefficients& c = s.coeffs_[s.mat_[i] * nm + wall.material()];
-                t.sqrt_rd = std::sqrt(s.m_radius_[m] * t.overlap);
-                t.stiffness = 2.0 * c.youngs_eff * t.sqrt_rd;  // hertz_normal_stiffness
-                touches.push_back(t);
-              }
-            }
+    auto& hits = scratch.hits;
+    auto& touches = scratch.touches;
+    auto& stiffness_sum = scratch.stiffness_sum;
+    auto& old_slots = scratch.old_slots;
+    using Touch = WallTouch;
+    const std::uint64_t mask = s.b_wall_mask_[i];
+    const int m0 = s.b_first_[i], m1 = m0 + s.b_count_[i];
+    if (mask == 0) {
+      // No candidate wall: nothing touches, so only stale histories need clearing.
+      clear_wall_slots(s, m0, m1);
+      s.b_wall_contacts_[i] = 0;
+      return;
+    }
+    touches.clear();
+    if (mask != 0) {
+      for (int m = m0; m < m1; ++m) {
+        for (int w = 0; w < nw; ++w) {
+          if (!(mask >> w & 1u)) continue;
+          const Wall& wall = s.walls_[w];
+          hits.clear();
+          wall.geometry().query(wall.to_local(s.m_pos_[m]), s.m_radius_[m], 0.0, hits);
+          for (const WallHit& h : hits) {
+            if (h.gap >= 0) continue;
+            Touch t;
+            t.member = m;
+            t.wall = w;
+            t.feature = h.feature;
+            t.normal = wall.direction_to_world(h.normal);
+            t.overlap = -h.gap;
+            t.point = s.m_pos_[m] - t.normal * (s.m_radius_[m] - 0.5 * t.overlap);
+            const PairCoefficients& c = s.coeffs_[s.mat_[i] * nm + wall.material()];
+            t.sqrt_rd = std::sqrt(s.m_radius_[m] * t.overlap);
+            t.stiffness = 2.0 * c.youngs_eff * t.sqrt_rd;  // hertz_normal_stiffness
+            touches.push_back(t);
           }
         }
-        std::fill(stiffness_sum.begin(), stiffness_sum.end(), 0.0);
-        for (const Touch& t : touches) stiffness_sum[t.wall] += t.stiffness;
-        Vec3 f = Vec3::Zero(), tq = Vec3::Zero(), tr = Vec3::Zero();
-        const Vec3 wi = s.omega_[i];
-        size_t next = 0;
-        for (int m = m0; m < m1; ++m) {
-          WallSlot* slots = &s.wall_slots_[static_cast<size_t>(m) * kWallSlots];
-          std::copy(slots, slots + kWallSlots, old_slots.begin());
-          int used = 0;
-          for (; next < touches.size() && touches[next].member == m; ++next) {
-            const Touch& t = touches[next];
-            if (used == kWallSlots) break;  // more features than slots: ignore the rest
-            WallSlot& slot = slots[used++];
-            slot = WallSlot{};
-            slot.wall = t.wall;
-            slot.feature = t.feature;
-            for (const WallSlot& o : old_slots)
-              if (o.wall == t.wall && o.feature == t.feature) slot.history = o.history;
-            const Wall& wall = s.walls_[t.wall];
-            const Vec3 arm_i = t.point - s.pos_[i];
-            ContactInput in;
-            in.overlap = t.overlap;
-            in.sqrt_rd = t.sqrt_rd;
-            in.normal = t.normal;
-            in.relative_velocity = s.vel_[i] + wi.cross(arm_i) - wall.velocity_at(t.point);
-            in.omega_a = wi;
-            in.omega_b = wall.motion().angular_velocity;
-            in.omega_a_norm = s.omega_norm_[i];
-            in.omega_b_norm = in.omega_b.norm();
-            in.arm_a = arm(arm_i, s.omega_axis_[i], in.omega_a_norm, arm_mode);
-            in.arm_b = 0;
-            in.radius_eff = s.m_radius_[m];
-            in.mass_eff = s.mass_[i] * (stiffness_sum[t.wall] > 0 ? t.stiffness / stiffness_sum[t.wall] : 0);
-            in.dt = dt;
-            in.coeffs = &s.coeffs_[s.mat_[i] * nm + wall.material()];
-            in.b_is_wall = true;
-            ContactOutput out;
-            Law::compute(in, slot.history, out, damping);
-            slot.force = out.force_on_a;
-            f += out.force_on_a;
-            tq += arm_i.cross(out.force_on_a) + out.elastic_rolling_torque_a;
-            tr += out.rolling_torque_a;
-          }
-          for (; next < touches.size() && touches[next].member == m; ++next) {
-          }
-          for (int k = used; k < kWallSlots; ++k) slots[k] = WallSlot{};
-        }
-        s.force_[i] += f;
-        s.torque_[i] += tq;
-        s.rolling_torque_[i] += tr;
-        s.b_wall_contacts_[i] = static_cast<int>(touches.size());
-        s.b_contacts_[i] += static_cast<int>(touches.size());
       }
     }
+    std::fill(stiffness_sum.begin(), stiffness_sum.end(), 0.0);
+    for (const Touch& t : touches) stiffness_sum[t.wall] += t.stiffness;
+    Vec3 f = Vec3::Zero(), tq = Vec3::Zero(), tr = Vec3::Zero();
+    const Vec3 wi = s.omega_[i];
+    size_t next = 0;
+    for (int m = m0; m < m1; ++m) {
+      WallSlot* slots = &s.wall_slots_[static_cast<size_t>(m) * kWallSlots];
+      std::copy(slots, slots + kWallSlots, old_slots.begin());
+      int used = 0;
+      for (; next < touches.size() && touches[next].member == m; ++next) {
+        const Touch& t = touches[next];
+        if (used == kWallSlots) break;  // more features than slots: ignore the rest
+        WallSlot& slot = slots[used++];
+        slot = WallSlot{};
+        slot.wall = t.wall;
+        slot.feature = t.feature;
+        for (const WallSlot& o : old_slots)
+          if (o.wall == t.wall && o.feature == t.feature) slot.history = o.history;
+        const Wall& wall = s.walls_[t.wall];
+        const Vec3 arm_i = t.point - s.pos_[i];
+        ContactInput in;
+        in.overlap = t.overlap;
+        in.sqrt_rd = t.sqrt_rd;
+        in.normal = t.normal;
+        in.relative_velocity = s.vel_[i] + wi.cross(arm_i) - wall.velocity_at(t.point);
+        in.omega_a = wi;
+        in.omega_b = wall.motion().angular_velocity;
+        in.omega_a_norm = s.omega_norm_[i];
+        in.omega_b_norm = in.omega_b.norm();
+        in.arm_a = arm(arm_i, s.omega_axis_[i], in.omega_a_norm, arm_mode);
+        in.arm_b = 0;
+        in.radius_eff = s.m_radius_[m];
+        in.mass_eff = s.mass_[i] * (stiffness_sum[t.wall] > 0 ? t.stiffness / stiffness_sum[t.wall] : 0);
+        in.dt = dt;
+        in.coeffs = &s.coeffs_[s.mat_[i] * nm + wall.material()];
+        in.b_is_wall = true;
+        ContactOutput out;
+        Law::compute(in, slot.history, out, damping);
+        slot.force = out.force_on_a;
+        f += out.force_on_a;
+        tq += arm_i.cross(out.force_on_a) + out.elastic_rolling_torque_a;
+        tr += out.rolling_torque_a;
+      }
+      for (; next < touches.size() && touches[next].member == m; ++next) {
+      }
+      for (int k = used; k < kWallSlots; ++k) slots[k] = WallSlot{};
+    }
+    s.force_[i] += f;
+    s.torque_[i] += tq;
+    s.rolling_torque_[i] += tr;
+    s.b_wall_contacts_[i] = static_cast<int>(touches.size());
+    s.b_contacts_[i] += static_cast<int>(touches.size());
+  }
+
+  // Everything per body after the pair loop, in one parallel pass: gravity and fields, the pair
+  // gather, then the wall contacts; afterwards the walls' reactions.
+  template <class Law>
+  static void body_forces(System& s) {
+    const int nb = s.num_bodies();
+    const int nw = s.num_walls();
+#pragma omp parallel num_threads(s.settings_.threads) if (s.settings_.threads > 1)
+    {
+      WallScratch scratch(nw);
+#pragma omp for schedule(static)
+      for (int i = 0; i < nb; ++i) {
+        gather_body(s, i);
+        if (nw > 0) wall_contacts<Law>(s, i, scratch);
+      }
+    }
+    if (nw == 0) return;
     // Reaction on the walls, summed in member order (bodies without wall contact hold no used slot).
     std::fill(s.wall_force_.begin(), s.wall_force_.end(), Vec3::Zero());
     for (int i = 0; i < nb; ++i) {
@@ -342,7 +366,7 @@ struct System::Impl {
   void select() {
     using Law = ContactLaw<HertzNormal, MindlinHistoryTangential, Rolling, Cohesion>;
     pair_kernel = &pair_forces<Law>;
-    wall_kernel = &wall_forces<Law>;
+    body_kernel = &body_forces<Law>;
   }
   template <class Rolling>
   void select(bool cohesion) {
@@ -611,29 +635,28 @@ void System::initialize() {
   needs_rebuild_ = true;
 }
 
-// Places the members of every body; returns how far a member has moved at most since the last
+// Places the members of body i; returns the largest squared displacement of one since the last
 // neighbour-list build.
-double System::update_members() {
-  const int nb = num_bodies();
-  double d2 = 0;
-#pragma omp parallel for schedule(static) reduction(max   \
-                                                    : d2) \
-    num_threads(settings_.threads) if (settings_.threads > 1)
-  for (int i = 0; i < nb; ++i) {
-    const int m0 = b_first_[i], m1 = m0 + b_count_[i];
-    if (b_centred_[i]) {
-      m_pos_[m0] = pos_[i];
-      d2 = std::max(d2, (m_pos_[m0] - m_pos_at_build_[m0]).squaredNorm());
-      continue;
-    }
-    const Mat3 r = quat_[i].toRotationMatrix();
-    for (int m = m0; m < m1; ++m) {
-      m_arm_[m] = r * m_offset_[m];
-      m_pos_[m] = pos_[i] + m_arm_[m];
-      d2 = std::max(d2, (m_pos_[m] - m_pos_at_build_[m]).squaredNorm());
-    }
+double System::place_members(int i) {
+  const int m0 = b_first_[i], m1 = m0 + b_count_[i];
+  if (b_centred_[i]) {
+    m_pos_[m0] = pos_[i];
+    return (m_pos_[m0] - m_pos_at_build_[m0]).squaredNorm();
   }
-  return std::sqrt(d2);
+  double d2 = 0;
+  const Mat3 r = quat_[i].toRotationMatrix();
+  for (int m = m0; m < m1; ++m) {
+    m_arm_[m] = r * m_offset_[m];
+    m_pos_[m] = pos_[i] + m_arm_[m];
+    d2 = std::max(d2, (m_pos_[m] - m_pos_at_build_[m]).squaredNorm());
+  }
+  return d2;
+}
+
+void System::update_members() {
+  const int nb = num_bodies();
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
+  for (int i = 0; i < nb; ++i) place_members(i);
 }
 
 void System::rebuild() {
@@ -775,25 +798,29 @@ void System::rebuild() {
   needs_rebuild_ = false;
 }
 
-void System::compute_forces() {
-  const int nb = num_bodies();
-  const Vec3 g = settings_.gravity;
+void System::body_kinematics(int i) {
+  omega_[i] = angular_velocity(i);
+  // Once per body rather than once per contact: the rolling arm and torque need |omega| and its axis.
+  omega_norm_[i] = omega_[i].norm();
+  omega_axis_[i] = omega_norm_[i] > 0 ? Vec3(omega_[i] / omega_norm_[i]) : Vec3::Zero();
+}
+
+void System::resize_kinematics() {
+  const size_t nb = pos_.size();
   omega_.resize(nb);
   omega_norm_.resize(nb);
   omega_axis_.resize(nb);
+}
+
+void System::compute_forces(bool kinematics_ready) {
+  if (!kinematics_ready) {
+    resize_kinematics();
+    const int nb = num_bodies();
 #pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-  for (int i = 0; i < nb; ++i) {
-    omega_[i] = angular_velocity(i);
-    // Once per body rather than once per contact: the rolling arm and torque need |omega| and its axis.
-    omega_norm_[i] = omega_[i].norm();
-    omega_axis_[i] = omega_norm_[i] > 0 ? Vec3(omega_[i] / omega_norm_[i]) : Vec3::Zero();
-    force_[i] = mass_[i] * g;
-    torque_[i].setZero();
-    rolling_torque_[i].setZero();
-    for (const auto& f : fields_) f->apply(i, *this, force_[i], torque_[i]);
+    for (int i = 0; i < nb; ++i) body_kinematics(i);
   }
   impl_->pair_kernel(*this);
-  impl_->wall_kernel(*this);
+  impl_->body_kernel(*this);
 }
 
 void System::kick_body(int i, double h) {
@@ -830,16 +857,25 @@ void System::kick(double h) {
   for (int i = 0; i < nb; ++i) kick_body(i, h);
 }
 
-// One pass for the closing half kick of the previous step (when `close_previous`), this step's opening
-// half kick and the drift: each body's updates are the same as in separate passes, in the same order.
-void System::kick_drift(double h, bool close_previous) {
+// One pass per body for the closing half kick of the previous step (when `close_previous`), this step's
+// opening half kick, the drift, the angular velocity at the force evaluation and the member positions:
+// each body's updates are those of separate passes, in the same order. Returns how far a member has
+// moved at most since the last neighbour-list build.
+double System::advance_bodies(double h, bool close_previous) {
   const int nb = num_bodies();
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
+  resize_kinematics();
+  double d2 = 0;
+#pragma omp parallel for schedule(static) reduction(max   \
+                                                    : d2) \
+    num_threads(settings_.threads) if (settings_.threads > 1)
   for (int i = 0; i < nb; ++i) {
     if (close_previous) kick_body(i, 0.5 * h);
     kick_body(i, 0.5 * h);
     drift_body(i, h);
+    body_kinematics(i);
+    d2 = std::max(d2, place_members(i));
   }
+  return std::sqrt(d2);
 }
 
 void System::check_state() const {
@@ -869,12 +905,11 @@ void System::step(std::int64_t n) {
   const double h = dt_;
   bool open_kick = false;  // the previous step's closing half kick is still to be applied
   for (std::int64_t s = 0; s < n; ++s) {
-    kick_drift(h, open_kick);
+    const double moved = advance_bodies(h, open_kick);
     for (size_t w = 0; w < walls_.size(); ++w)
       if (walls_[w].is_moving()) wall_moved_ = std::max(wall_moved_, walls_[w].advance(h, wall_extent_[w]));
-    const double moved = update_members();
     if (needs_rebuild_ || moved + wall_moved_ > 0.5 * skin_) rebuild();
-    compute_forces();
+    compute_forces(true);
     time_ += h;
     ++step_count_;
     const bool check = settings_.check_every > 0 && step_count_ % settings_.check_every == 0;

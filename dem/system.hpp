@@ -129,14 +129,17 @@ class System {
   friend struct Impl;
   void initialize();
   void rebuild();
-  void compute_forces();
+  void compute_forces(bool kinematics_ready = false);
+  void body_kinematics(int i);
+  void resize_kinematics();
+  double place_members(int i);
   void check_state() const;
   Vec3 anisotropic_angular_velocity(int i) const;
-  double update_members();
+  void update_members();
   void kick_body(int i, double h);
   void drift_body(int i, double h);
   void kick(double h);
-  void kick_drift(double h, bool close_previous);
+  double advance_bodies(double h, bool close_previous);
 
   MaterialTable materials_;
   SystemSettings settings_;
