@@ -63,8 +63,8 @@ inline double hertz_normal_stiffness(double youngs_eff, double radius_eff, doubl
 // capped at e0 for v < v0 (the quasi-static viscoelastic law), evaluated at the first-touch speed.
 struct HertzNormal {
   template <class DampingOf>
-  static double force(const ContactInput& in, ContactHistory& h, double vn, double& stiffness,
-                      DampingOf damping_of) {
+  DEMCAL_ALWAYS_INLINE static double force(const ContactInput& in, ContactHistory& h, double vn,
+                                           double& stiffness, DampingOf damping_of) {
     const PairCoefficients& c = *in.coeffs;
     const double sqrt_rd = in.sqrt_rd;
     stiffness = 2.0 * c.youngs_eff * sqrt_rd;
@@ -83,7 +83,8 @@ struct HertzNormal {
 // --- Tangential -----------------------------------------------------------------------------------
 // Mindlin no-slip spring with history and Coulomb cap (as LIGGGHTS 'tangential history').
 struct MindlinHistoryTangential {
-  static Vec3 force(const ContactInput& in, ContactHistory& h, const Vec3& vt, double fn) {
+  DEMCAL_ALWAYS_INLINE static Vec3 force(const ContactInput& in, ContactHistory& h, const Vec3& vt,
+                                         double fn) {
     const PairCoefficients& c = *in.coeffs;
     const double kt = 8.0 * c.shear_eff * in.sqrt_rd;
     // Keep the spring in the current tangent plane without changing its length.
@@ -107,12 +108,13 @@ struct MindlinHistoryTangential {
 
 // --- Rolling --------------------------------------------------------------------------------------
 struct NoRolling {
-  static void torque(const ContactInput&, ContactHistory&, double, ContactOutput&) {}
+  DEMCAL_ALWAYS_INLINE static void torque(const ContactInput&, ContactHistory&, double, ContactOutput&) {}
 };
 
 // EDEM's constant directional torque: each body feels -mu_r |Fn| R_i omega_i/|omega_i| with its own omega.
 struct ConstantDirectionalTorqueRolling {
-  static void torque(const ContactInput& in, ContactHistory&, double fn, ContactOutput& out) {
+  DEMCAL_ALWAYS_INLINE static void torque(const ContactInput& in, ContactHistory&, double fn,
+                                          ContactOutput& out) {
     const double mr = in.coeffs->rolling_friction * fn;
     const double wa = in.omega_a_norm;
     if (wa > 0) out.rolling_torque_a = -(mr * in.arm_a / wa) * in.omega_a;
@@ -126,7 +128,8 @@ struct ConstantDirectionalTorqueRolling {
 // Elastic-plastic spring-dashpot (LIGGGHTS epsd2 type): a rolling spring kr = kt R*^2 on the relative
 // rotation, capped at mu_r |Fn| R*.
 struct ElasticPlasticRolling {
-  static void torque(const ContactInput& in, ContactHistory& h, double fn, ContactOutput& out) {
+  DEMCAL_ALWAYS_INLINE static void torque(const ContactInput& in, ContactHistory& h, double fn,
+                                          ContactOutput& out) {
     const PairCoefficients& c = *in.coeffs;
     const double kt = 8.0 * c.shear_eff * in.sqrt_rd;
     const double kr = kt * in.radius_eff * in.radius_eff;
@@ -143,12 +146,12 @@ struct ElasticPlasticRolling {
 
 // --- Cohesion -------------------------------------------------------------------------------------
 struct NoCohesion {
-  static double force(const ContactInput&) { return 0.0; }
+  DEMCAL_ALWAYS_INLINE static double force(const ContactInput&) { return 0.0; }
 };
 
 // EDEM-style linear cohesion: attraction k * A with A the contact area pi * a^2 (a^2 = R* delta).
 struct LinearCohesion {
-  static double force(const ContactInput& in) {
+  DEMCAL_ALWAYS_INLINE static double force(const ContactInput& in) {
     return in.coeffs->cohesion_energy_density * kPi * in.radius_eff * in.overlap;
   }
 };
@@ -158,7 +161,8 @@ template <class Normal, class Tangential, class Rolling, class Cohesion>
 struct ContactLaw {
   // `stiffness` returns the normal stiffness Sn (for diagnostics).
   template <class DampingOf>
-  static void compute(const ContactInput& in, ContactHistory& h, ContactOutput& out, DampingOf damping_of) {
+  DEMCAL_ALWAYS_INLINE static void compute(const ContactInput& in, ContactHistory& h, ContactOutput& out,
+                                           DampingOf damping_of) {
     const double vn = in.relative_velocity.dot(in.normal);
     double sn = 0;
     const double repulsive = std::max(0.0, Normal::force(in, h, vn, sn, damping_of));

@@ -75,13 +75,13 @@ struct System::Impl {
   }
 
   // Rolling lever arm for contact offset r of a body spinning at |omega| = w about unit `axis`.
-  static double arm(const Vec3& r, const Vec3& axis, double w, RollingArm mode) {
+  DEMCAL_ALWAYS_INLINE static double arm(const Vec3& r, const Vec3& axis, double w, RollingArm mode) {
     if (mode == RollingArm::kCentreOfMass || w == 0) return r.norm();
     return (r - axis * axis.dot(r)).norm();
   }
 
   // Overlap geometry of one listed member pair; false when the spheres do not touch.
-  static bool pair_geometry(const System& s, const Pair& pr, PairGeometry& g) {
+  DEMCAL_ALWAYS_INLINE static bool pair_geometry(const System& s, const Pair& pr, PairGeometry& g) {
     const Vec3 d = s.m_pos_[pr.a] - s.m_pos_[pr.b];
     const double ra = s.m_radius_[pr.a], rb = s.m_radius_[pr.b];
     const double rsum = ra + rb;
@@ -106,7 +106,8 @@ struct System::Impl {
   // Force of one touching pair; `share` is its stiffness share of the body-pair mass. Writes what the
   // pair adds to each of its two bodies.
   template <class Law>
-  static void pair_contact(const PairContext& cx, int p, Pair& pr, const PairGeometry& g, double share) {
+  DEMCAL_ALWAYS_INLINE static void pair_contact(const PairContext& cx, int p, Pair& pr, const PairGeometry& g,
+                                                double share) {
     const System& s = *cx.s;
     const int ba = s.m_body_[pr.a], bb = s.m_body_[pr.b];
     const double rb = s.m_radius_[pr.b];
@@ -278,7 +279,10 @@ struct System::Impl {
     size_t next = 0;
     for (int m = m0; m < m1; ++m) {
       WallSlot* slots = &s.wall_slots_[static_cast<size_t>(m) * kWallSlots];
-      std::copy(slots, slots + kWallSlots, old_slots.begin());
+      // Used slots are packed from the front: only those hold histories to carry over.
+      int old_used = 0;
+      while (old_used < kWallSlots && slots[old_used].wall >= 0) ++old_used;
+      std::copy(slots, slots + old_used, old_slots.begin());
       int used = 0;
       for (; next < touches.size() && touches[next].member == m; ++next) {
         const Touch& t = touches[next];
@@ -287,8 +291,9 @@ struct System::Impl {
         slot = WallSlot{};
         slot.wall = t.wall;
         slot.feature = t.feature;
-        for (const WallSlot& o : old_slots)
-          if (o.wall == t.wall && o.feature == t.feature) slot.history = o.history;
+        for (int k = 0; k < old_used; ++k)
+          if (old_slots[k].wall == t.wall && old_slots[k].feature == t.feature)
+            slot.history = old_slots[k].history;
         const Wall& wall = s.walls_[t.wall];
         const Vec3 arm_i = t.point - s.pos_[i];
         ContactInput in;
@@ -316,7 +321,7 @@ struct System::Impl {
       }
       for (; next < touches.size() && touches[next].member == m; ++next) {
       }
-      for (int k = used; k < kWallSlots; ++k) slots[k] = WallSlot{};
+      for (int k = used; k < old_used; ++k) slots[k] = WallSlot{};
     }
     s.force_[i] += f;
     s.torque_[i] += tq;
