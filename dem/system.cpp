@@ -189,7 +189,7 @@ struct System::Impl {
   }
 
   // Gravity, force fields and the member-pair contributions of body i, summed in a fixed order.
-  static void gather_body(System& s, int i) {
+  DEMCAL_ALWAYS_INLINE static void gather_body(System& s, int i) {
     s.force_[i] = s.mass_[i] * s.settings_.gravity;
     s.torque_[i].setZero();
     s.rolling_torque_[i].setZero();
@@ -359,7 +359,7 @@ struct System::Impl {
 
   // Empties the wall slots of members [m0, m1). Used slots are packed from the front of each member's
   // block, so an unused first slot means the whole block is already empty.
-  static void clear_wall_slots(System& s, int m0, int m1) {
+  DEMCAL_ALWAYS_INLINE static void clear_wall_slots(System& s, int m0, int m1) {
     for (int m = m0; m < m1; ++m) {
       WallSlot* slots = &s.wall_slots_[static_cast<size_t>(m) * kWallSlots];
       if (slots[0].wall < 0) continue;

@@ -130,14 +130,14 @@ class System {
   void initialize();
   void rebuild();
   void compute_forces(bool kinematics_ready = false);
-  void body_kinematics(int i);
+  DEMCAL_ALWAYS_INLINE inline void body_kinematics(int i);
   void resize_kinematics();
-  double place_members(int i);
+  DEMCAL_ALWAYS_INLINE inline double place_members(int i);
   void check_state() const;
   Vec3 anisotropic_angular_velocity(int i) const;
   void update_members();
-  void kick_body(int i, double h);
-  void drift_body(int i, double h);
+  DEMCAL_ALWAYS_INLINE inline void kick_body(int i, double h);
+  DEMCAL_ALWAYS_INLINE inline void drift_body(int i, double h);
   void kick(double h);
   double advance_bodies(double h, bool close_previous);
 
