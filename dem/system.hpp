@@ -26,18 +26,18 @@ enum class RollingArm { kAcrossSpin, kCentreOfMass };
 
 struct SystemSettings {
   Vec3 gravity{0, 0, -9.81};
-  double timestep = 0;            // s; 0 = rayleigh_fraction * Rayleigh time of the smallest sphere
+  double timestep = 0;  // s; 0 = rayleigh_fraction * Rayleigh time of the smallest sphere
   double rayleigh_fraction = 0.2;
   double max_rayleigh_fraction = 0.5;  // larger steps are refused unless force_timestep
   bool force_timestep = false;
-  double skin = 0;                // m; 0 = 0.5 * smallest member radius, at least 0.1 mm... see skin()
+  double skin = 0;  // m; 0 = 0.5 * smallest member radius, at least 0.1 mm... see skin()
   RollingModel rolling = RollingModel::kConstantTorque;
   RollingArm rolling_arm = RollingArm::kAcrossSpin;
   RestitutionModel restitution_model = RestitutionModel::kExactHertz;
   // Bodies outside this box stop the run with an error (escaped or blown up). Empty box = no check.
   Vec3 domain_lo{0, 0, 0}, domain_hi{0, 0, 0};
   int threads = 1;
-  int check_every = 100;          // steps between blow-up checks
+  int check_every = 100;  // steps between blow-up checks
 };
 
 class SimulationError : public std::runtime_error {
@@ -63,8 +63,9 @@ class System {
   // --- set-up ---
   int add_template(ClumpTemplate t);
   const ClumpTemplate& body_template(int id) const { return templates_.at(id); }
-  int add_body(int template_id, int material, const Vec3& position, const Quat& orientation = Quat::Identity(),
-               const Vec3& velocity = Vec3::Zero(), const Vec3& angular_velocity = Vec3::Zero());
+  int add_body(int template_id, int material, const Vec3& position,
+               const Quat& orientation = Quat::Identity(), const Vec3& velocity = Vec3::Zero(),
+               const Vec3& angular_velocity = Vec3::Zero());
   int add_wall(Wall w);
   Wall& wall(int i) { return walls_.at(i); }
   const Wall& wall(int i) const { return walls_.at(i); }
@@ -89,7 +90,10 @@ class System {
   int num_members() const { return static_cast<int>(m_body_.size()); }
   const Vec3& position(int i) const { return pos_[i]; }
   const Vec3& velocity(int i) const { return vel_[i]; }
-  Vec3 angular_velocity(int i) const;
+  Vec3 angular_velocity(int i) const {
+    if (b_isotropic_[i]) return angmom_[i] / inertia_[i].x();
+    return anisotropic_angular_velocity(i);
+  }
   const Quat& orientation(int i) const { return quat_[i]; }
   double mass(int i) const { return mass_[i]; }
   int template_of(int i) const { return tmpl_[i]; }
@@ -125,12 +129,17 @@ class System {
   friend struct Impl;
   void initialize();
   void rebuild();
-  void compute_forces();
+  void compute_forces(bool kinematics_ready = false);
+  DEMCAL_ALWAYS_INLINE inline void body_kinematics(int i);
+  void resize_kinematics();
+  DEMCAL_ALWAYS_INLINE inline double place_members(int i);
   void check_state() const;
+  Vec3 anisotropic_angular_velocity(int i) const;
   void update_members();
+  DEMCAL_ALWAYS_INLINE inline void kick_body(int i, double h);
+  DEMCAL_ALWAYS_INLINE inline void drift_body(int i, double h);
   void kick(double h);
-  void drift(double h);
-  double max_member_displacement() const;
+  double advance_bodies(double h, bool close_previous);
 
   MaterialTable materials_;
   SystemSettings settings_;
@@ -140,35 +149,45 @@ class System {
 
   // Bodies (structure of arrays).
   std::vector<Vec3> pos_, vel_, angmom_, force_, torque_, rolling_torque_;
-  std::vector<Vec3> omega_;  // angular velocity at the force evaluation, computed once per step
+  std::vector<Vec3> omega_;         // angular velocity at the force evaluation, computed once per step
+  std::vector<double> omega_norm_;  // |omega_|
+  std::vector<Vec3> omega_axis_;    // omega_ / |omega_| (zero when not spinning)
 
   std::vector<Quat> quat_;
   std::vector<double> mass_;
   std::vector<Vec3> inertia_;  // principal, body frame
   std::vector<int> tmpl_, mat_, b_first_, b_count_, b_contacts_, b_wall_contacts_;
   std::vector<char> b_isotropic_;
+  std::vector<char> b_centred_;  // a single member at the centre of mass (a plain sphere)
 
   // Members.
   std::vector<int> m_body_;
   std::vector<double> m_radius_;
-  std::vector<Vec3> m_offset_;      // body frame
+  std::vector<Vec3> m_offset_;  // body frame
   std::vector<Vec3> m_pos_, m_pos_at_build_;
-  std::vector<Vec3> m_arm_;         // world offset from the body's centre of mass
+  std::vector<Vec3> m_arm_;  // world offset from the body's centre of mass
 
   // Member pairs (half list, sorted by body pair then members).
   struct Pair {
-    int a, b;          // members, body(a) < body(b)
+    int a, b;  // members, body(a) < body(b)
     ContactHistory history;
   };
   std::vector<Pair> pairs_;
-  std::vector<int> group_start_;   // pairs [group_start_[g], group_start_[g+1]) share a body pair
-  struct PairState {
-    Vec3 normal;
-    double overlap, stiffness, share;
-    Vec3 force_on_a, point;
-    Vec3 rolling_a, rolling_b, elastic_rolling_a;
+  std::vector<int> group_start_;  // pairs [group_start_[g], group_start_[g+1]) share a body pair
+  // What one touching pair adds to one of its bodies; entries 2p (body of a) and 2p + 1 (body of b),
+  // the codes of body_pair_list_, so the gather reads them without a sign or a branch.
+  struct PairSide {
+    Vec3 force, torque, rolling;
   };
-  std::vector<PairState> pair_state_;
+  std::vector<PairSide> pair_side_;
+  std::vector<char> pair_touch_;  // pair overlaps in the last force evaluation
+  // Scratch for body pairs with several member pairs (clumps), which need all stiffnesses first.
+  struct PairGeometry {
+    Vec3 normal;  // unit, from b to a
+    double overlap, radius_eff, sqrt_rd;
+  };
+  std::vector<PairGeometry> pair_geometry_;
+  std::vector<double> pair_stiffness_;
   // Per body: the pairs it takes part in (CSR), as pair index * 2 + (is_b).
   std::vector<int> body_pair_start_, body_pair_list_;
 
