@@ -101,7 +101,8 @@ std::size_t ceres_planned_runs(const StudyDefinition& def) {
   const auto& o = def.ceres.options;
   const std::size_t n = def.study.space.free_size();
   const std::size_t per_point = runs_per_point(def);
-  const std::size_t per_jacobian = (o.differences.scheme == DifferenceScheme::central ? 2 * n + 1 : n + 1) * per_point;
+  const std::size_t per_jacobian =
+      (o.differences.scheme == DifferenceScheme::central ? 2 * n + 1 : n + 1) * per_point;
   // The first Jacobian, then a trial point and a Jacobian per iteration.
   std::size_t bound = per_jacobian + static_cast<std::size_t>(o.max_iterations) * (per_jacobian + per_point);
   if (o.max_rig_runs > 0) bound = std::min(bound, o.max_rig_runs + per_jacobian);
