@@ -19,10 +19,13 @@
 #include "dem/system.hpp"
 #include "experiments/rigs/heap_angle.hpp"
 #include "experiments/rigs/particle_factory.hpp"
+#include "experiments/rigs/rig_util.hpp"
 #include "experiments/scene.hpp"
 
 namespace demcal::experiments {
 namespace {
+
+using single_piece::material_index;
 
 using dem::Vec3;
 
@@ -95,56 +98,6 @@ ReposeSettings read_settings(const Config& cfg) {
   return s;
 }
 
-int material_index(const Scene& scene, const Config& cfg, const std::string& key, const std::string& name) {
-  try {
-    return scene.material(name);
-  } catch (const std::out_of_range&) {
-    throw ConfigError(cfg.origin() + ": " + key + " = '" + name + "': no such material under [materials]");
-  }
-}
-
-// VTK time series of the run: spheres, the moving cylinder and the plate.
-class Snapshots {
- public:
-  Snapshots(std::string dir, double interval) : dir_(std::move(dir)), interval_(interval) {}
-  bool enabled() const { return !dir_.empty(); }
-  bool due(double t) const { return enabled() && t >= next_ - 1e-12; }
-
-  void write(dem::System& sys, int cylinder, int plate) {
-    if (!enabled()) return;
-    const int k = count_++;
-    const std::string tag = std::to_string(k);
-    std::vector<Vec3> centres;
-    std::vector<double> radii, body;
-    for (int m = 0; m < sys.num_members(); ++m) {
-      centres.push_back(sys.member_position(m));
-      radii.push_back(sys.member_radius(m));
-      body.push_back(sys.member_body(m));
-    }
-    dem::write_spheres_vtp(dir_ + "/repose_spheres_" + tag + ".vtp", centres, radii, {{"body_id", body}});
-    entries_.push_back({sys.time(), "repose_spheres_" + tag + ".vtp", 0});
-    int part = 1;
-    for (const int w : {cylinder, plate}) {
-      std::vector<Vec3> vertices;
-      std::vector<std::array<int, 3>> triangles;
-      sys.wall(w).geometry().triangulate(vertices, triangles);
-      for (Vec3& v : vertices) v = sys.wall(w).to_world(v);
-      const std::string file = "repose_" + sys.wall(w).name() + "_" + tag + ".vtp";
-      dem::write_mesh_vtp(dir_ + "/" + file, vertices, triangles);
-      entries_.push_back({sys.time(), file, part++});
-    }
-    dem::write_pvd(dir_ + "/repose.pvd", entries_);
-    next_ = sys.time() + interval_;
-  }
-
- private:
-  std::string dir_;
-  double interval_;
-  double next_ = 0;
-  int count_ = 0;
-  std::vector<dem::PvdEntry> entries_;
-};
-
 class ReposeRun {
  public:
   ReposeRun(const Config& cfg, const RunContext& ctx)
@@ -153,7 +106,7 @@ class ReposeRun {
         scene_(read_scene(cfg, std::max(1, ctx.threads))),
         s_(read_settings(cfg)),
         rng_(ctx.seed),
-        snapshots_(ctx.vtk_dir, s_.vtk_interval) {
+        snapshots_(ctx.vtk_dir, "repose", s_.vtk_interval) {
     cylinder_material_ = material_index(scene_, cfg, "rig.cylinder_material", s_.cylinder_material);
     plate_material_ = material_index(scene_, cfg, "rig.plate_material", s_.plate_material);
     stem_material_ = scene_.material(scene_.particle.material);
@@ -228,7 +181,7 @@ class ReposeRun {
   void advance() {
     const double dt = sys_->dt();
     const auto steps = std::max<std::int64_t>(1, std::llround(s_.check_interval / dt));
-    if (snapshots_.due(sys_->time())) snapshots_.write(*sys_, cylinder_, plate_);
+    snapshots_.maybe_write(*sys_);
     sys_->step(steps);
     remove_escaped();
     speed_trace_.emplace_back(sys_->time(), rms_speed());
@@ -311,7 +264,7 @@ class ReposeRun {
       warn("the heap did not come to rest below rig.rest_rms_speed within rig.rest_max_time (RMS speed " +
            std::to_string(rms_speed()) + " m/s)");
     rest_time_ = sys_->time() - t0;
-    if (snapshots_.enabled()) snapshots_.write(*sys_, cylinder_, plate_);
+    snapshots_.maybe_write(*sys_, true);
   }
 
   RigResult measure() {
@@ -365,7 +318,7 @@ class ReposeRun {
   Scene scene_;
   ReposeSettings s_;
   std::mt19937_64 rng_;
-  Snapshots snapshots_;
+  single_piece::SnapshotWriter snapshots_;  // spheres, the moving cylinder and the plate
   int cylinder_material_ = 0, plate_material_ = 0, stem_material_ = 0;
   std::unique_ptr<dem::System> sys_;
   std::unique_ptr<ParticleFactory> factory_;

@@ -1,7 +1,7 @@
 #pragma once
 // Pieces shared by the single-piece rigs (drop, slide, roll): choosing the piece from the config,
-// orienting and placing it against a plate, telling when it has come to rest, VTK snapshots and the
-// run information every rig reports.
+// orienting and placing it against a plate, telling when it has come to rest and the run information
+// every rig reports. Material lookup and VTK snapshots serve the repose and screw rigs too.
 #include <chrono>
 #include <random>
 #include <string>

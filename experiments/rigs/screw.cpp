@@ -16,6 +16,7 @@
 #include "dem/system.hpp"
 #include "dem/timestep.hpp"
 #include "experiments/rigs/particle_factory.hpp"
+#include "experiments/rigs/rig_util.hpp"
 #include "experiments/rigs/screw_feed.hpp"
 #include "experiments/rigs/screw_flow.hpp"
 #include "experiments/rigs/screw_geometry.hpp"
@@ -25,58 +26,12 @@
 namespace demcal::experiments {
 namespace {
 
+using single_piece::material_index;
+
 using dem::Vec3;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kDiameterClasses = 3;  // templates per length class when the diameter varies
-
-int material_index(const Scene& scene, const Config& cfg, const std::string& key, const std::string& name) {
-  try {
-    return scene.material(name);
-  } catch (const std::out_of_range&) {
-    throw ConfigError(cfg.origin() + ": " + key + " = '" + name + "': no such material under [materials]");
-  }
-}
-
-// ParaView time series: member spheres, tube and auger.
-class Snapshots {
- public:
-  Snapshots(std::string dir, double interval) : dir_(std::move(dir)), interval_(interval) {}
-  bool due(double t) const { return !dir_.empty() && t >= next_ - 1e-12; }
-
-  void write(const dem::System& sys, const std::vector<int>& walls) {
-    const std::string tag = std::to_string(count_++);
-    std::vector<Vec3> centres;
-    std::vector<double> radii, body;
-    for (int m = 0; m < sys.num_members(); ++m) {
-      centres.push_back(sys.member_position(m));
-      radii.push_back(sys.member_radius(m));
-      body.push_back(sys.member_body(m));
-    }
-    const std::string spheres = "screw_spheres_" + tag + ".vtp";
-    dem::write_spheres_vtp(dir_ + "/" + spheres, centres, radii, {{"body_id", body}});
-    entries_.push_back({sys.time(), spheres, 0});
-    int part = 1;
-    for (const int w : walls) {
-      std::vector<Vec3> vertices;
-      std::vector<std::array<int, 3>> triangles;
-      sys.wall(w).geometry().triangulate(vertices, triangles);
-      for (Vec3& v : vertices) v = sys.wall(w).to_world(v);
-      const std::string file = "screw_" + sys.wall(w).name() + "_" + tag + ".vtp";
-      dem::write_mesh_vtp(dir_ + "/" + file, vertices, triangles);
-      entries_.push_back({sys.time(), file, part++});
-    }
-    dem::write_pvd(dir_ + "/screw.pvd", entries_);
-    next_ = sys.time() + interval_;
-  }
-
- private:
-  std::string dir_;
-  double interval_;
-  double next_ = 0;
-  int count_ = 0;
-  std::vector<dem::PvdEntry> entries_;
-};
 
 class ScrewRun {
  public:
@@ -86,7 +41,7 @@ class ScrewRun {
         s_(read_screw_settings(cfg)),
         rng_(ctx.seed),
         meter_(s_.flow_bin),
-        snapshots_(ctx.vtk_dir, s_.vtk_interval) {
+        snapshots_(ctx.vtk_dir, "screw", s_.vtk_interval) {
     const int tube_material = material_index(scene_, cfg, "rig.tube_material", s_.tube_material);
     const int screw_material = material_index(scene_, cfg, "rig.screw_material", s_.screw_material);
     stem_material_ = scene_.material(scene_.particle.material);
@@ -145,15 +100,14 @@ class ScrewRun {
     const auto per_check = std::max<std::int64_t>(1, std::llround(s_.check_interval / dt));
     const auto total = std::max<std::int64_t>(1, std::llround(s_.duration / dt));
     while (sys_->steps_done() < total) {
-      if (snapshots_.due(sys_->time()))
-        snapshots_.write(*sys_, {walls_.tube, walls_.end_plate, walls_.auger});
+      snapshots_.maybe_write(*sys_);
       sys_->step(std::min(per_check, total - sys_->steps_done()));
       discharge();
       feed();
       sample_steady();
       if (ctx_.progress) ctx_.progress(static_cast<double>(sys_->steps_done()) / static_cast<double>(total));
     }
-    if (!ctx_.vtk_dir.empty()) snapshots_.write(*sys_, {walls_.tube, walls_.end_plate, walls_.auger});
+    snapshots_.maybe_write(*sys_, true);
     RigResult r = measure();
     r.info["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return r;
@@ -303,7 +257,7 @@ class ScrewRun {
   ScrewSettings s_;
   std::mt19937_64 rng_;
   OutletFlowMeter meter_;
-  Snapshots snapshots_;
+  single_piece::SnapshotWriter snapshots_;  // spheres, tube, end plate and auger
   int stem_material_ = 0;
   std::unique_ptr<dem::System> sys_;
   ScrewWalls walls_;
