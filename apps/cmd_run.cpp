@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "apps/command.hpp"
+#include "apps/rig_arguments.hpp"
 #include "experiments/config.hpp"
 #include "experiments/result_json.hpp"
 #include "experiments/rig.hpp"
@@ -21,39 +22,31 @@ int run(const std::vector<std::string>& args) {
   int replicates = 0, threads = 0;
   std::uint64_t seed = 0;
   std::string json_path, vtk_dir, config_path;
-  opts.add_options()("help,h", "show this help")
-      ("set", po::value(&sets)->composing(), "override a config value: --set key=value (repeatable)")
-      ("replicates", po::value(&replicates), "replicates (default: the config's `replicates`, else 1)")
-      ("seed", po::value(&seed), "base seed (default: the config's `seed`, else 1)")
-      ("threads", po::value(&threads)->default_value(0), "replicates run at once (0 = all cores)")
-      ("json", po::value(&json_path), "write the result (observables, resolved config, seeds, build) here")
-      ("vtk", po::value(&vtk_dir), "write ParaView snapshots under this directory");
-  po::options_description hidden;
-  hidden.add_options()("config", po::value(&config_path));
-  po::positional_options_description pos;
-  pos.add("config", 1);
-  po::options_description all;
-  all.add(opts).add(hidden);
+  opts.add_options()("help,h", "show this help")("set", po::value(&sets)->composing(),
+                                                 "override a config value: --set key=value (repeatable)")(
+      "replicates", po::value(&replicates), "replicates (default: the config's `replicates`, else 1)")(
+      "seed", po::value(&seed), "base seed (default: the config's `seed`, else 1)")(
+      "threads", po::value(&threads)->default_value(0), "replicates run at once (0 = all cores)")(
+      "json", po::value(&json_path), "write the result (observables, resolved config, seeds, build) here")(
+      "vtk", po::value(&vtk_dir), "write ParaView snapshots under this directory");
   po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
-  if (vm.count("help") || config_path.empty()) {
-    std::cout << opts << "\nrigs: ";
-    for (const auto& n : ex::rig_names()) std::cout << n << " ";
-    std::cout << "\n";
-    return vm.count("help") ? 0 : 1;
-  }
+  if (const auto exit_code = demcal::app::parse_rig_arguments(args, opts, config_path, vm)) return *exit_code;
   ex::Config cfg = ex::Config::load(config_path);
   for (const std::string& s : sets) {
     const auto eq = s.find('=');
-    if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--set '" + s + "': expected key=value");
+    if (eq == std::string::npos || eq == 0)
+      throw std::invalid_argument("--set '" + s + "': expected key=value");
     cfg.set(s.substr(0, eq), s.substr(eq + 1));
   }
   // Run-level keys live at the top of the config and are read here, not by the rig.
-  if (!vm.count("replicates")) replicates = static_cast<int>(cfg.get_int("replicates", 1, ex::Range{1, 1e6, "a count >= 1"}));
-  else cfg.mark_used("replicates");
-  if (!vm.count("seed")) seed = static_cast<std::uint64_t>(cfg.get_int("seed", 1, ex::Range{0, 9.2e18, "a seed >= 0"}));
-  else cfg.mark_used("seed");
+  if (!vm.count("replicates"))
+    replicates = static_cast<int>(cfg.get_int("replicates", 1, ex::Range{1, 1e6, "a count >= 1"}));
+  else
+    cfg.mark_used("replicates");
+  if (!vm.count("seed"))
+    seed = static_cast<std::uint64_t>(cfg.get_int("seed", 1, ex::Range{0, 9.2e18, "a seed >= 0"}));
+  else
+    cfg.mark_used("seed");
   const std::string rig = ex::rig_name(cfg);
   std::cerr << "demcal run: " << rig << ", " << replicates << " replicate(s), seed " << seed << "\n";
   const auto t0 = std::chrono::steady_clock::now();

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "apps/command.hpp"
+#include "apps/rig_arguments.hpp"
 #include "experiments/config.hpp"
 #include "experiments/rig.hpp"
 #include "experiments/sweep.hpp"
@@ -143,21 +144,8 @@ int run(const std::vector<std::string>& args) {
       "reference", po::value(&reference_text),
       "a reference polynomial to compare with, coefficients highest power first: \"c2,c1,c0\"")(
       "out", po::value(&out_dir), "write sweep.json, sweep.csv and sweep.png (gnuplot) to this directory");
-  po::options_description hidden;
-  hidden.add_options()("config", po::value(&config_path));
-  po::positional_options_description pos;
-  pos.add("config", 1);
-  po::options_description all;
-  all.add(opts).add(hidden);
   po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
-  if (vm.count("help") || config_path.empty()) {
-    std::cout << opts << "\nrigs: ";
-    for (const auto& n : ex::rig_names()) std::cout << n << " ";
-    std::cout << "\n";
-    return vm.count("help") ? 0 : 1;
-  }
+  if (const auto exit_code = demcal::app::parse_rig_arguments(args, opts, config_path, vm)) return *exit_code;
   if (key.empty())
     throw std::invalid_argument("--key is required (e.g. --key contact.stem-steel.restitution)");
   if (!vm.count("values"))
