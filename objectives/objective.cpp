@@ -15,7 +15,18 @@ namespace {
 
 constexpr int kMaxReplicates = 999;  // replicate streams of rig r are r*1000 + i
 
-ObservableStats summarise(std::vector<double> values) {
+std::string known_names(const std::map<std::string, ObservableStats>& m) {
+  std::string out;
+  for (const auto& [name, stats] : m) {
+    (void)stats;
+    out += (out.empty() ? "" : ", ") + name;
+  }
+  return out.empty() ? "none" : out;
+}
+
+}  // namespace
+
+ObservableStats summarise_values(std::vector<double> values) {
   ObservableStats s;
   double sum = 0.0;
   for (double v : values) {
@@ -34,17 +45,6 @@ ObservableStats summarise(std::vector<double> values) {
   s.values = std::move(values);
   return s;
 }
-
-std::string known_names(const std::map<std::string, ObservableStats>& m) {
-  std::string out;
-  for (const auto& [name, stats] : m) {
-    (void)stats;
-    out += (out.empty() ? "" : ", ") + name;
-  }
-  return out.empty() ? "none" : out;
-}
-
-}  // namespace
 
 std::string to_string(SeedPolicy policy) {
   return policy == SeedPolicy::common_random_numbers ? "common_random_numbers" : "independent";
@@ -142,7 +142,7 @@ Evaluation StudyObjective::gather(const Eigen::VectorXd& x,
         auto it = obs.find(name);
         values.push_back(it == obs.end() ? std::numeric_limits<double>::quiet_NaN() : it->second);
       }
-      stats[name] = summarise(std::move(values));
+      stats[name] = summarise_values(std::move(values));
     }
     run += static_cast<std::size_t>(rig.replicates);
   }

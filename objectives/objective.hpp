@@ -64,6 +64,9 @@ struct ObservableStats {
   std::vector<double> values;  // replicate order, NaN kept
 };
 
+// Statistics of one observable over its replicate values (replicate order, NaN for unmeasurable ones).
+ObservableStats summarise_values(std::vector<double> values);
+
 struct Evaluation {
   Eigen::VectorXd x;        // free parameters, natural units
   ParameterMap parameters;  // every parameter by name

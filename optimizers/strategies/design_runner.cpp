@@ -15,26 +15,6 @@ namespace {
 // Stream offset of the seeds of a repeated design point; far above the objective's rig streams.
 constexpr std::uint64_t kRepeatStream = 0x5eed000000ull;
 
-objectives::ObservableStats summarise(std::vector<double> values) {
-  objectives::ObservableStats s;
-  double sum = 0.0;
-  for (double v : values) {
-    if (std::isfinite(v)) {
-      ++s.n;
-      sum += v;
-    } else {
-      ++s.invalid;
-    }
-  }
-  s.mean = s.n > 0 ? sum / s.n : std::numeric_limits<double>::quiet_NaN();
-  double squares = 0.0;
-  for (double v : values)
-    if (std::isfinite(v)) squares += (v - s.mean) * (v - s.mean);
-  s.std = s.n > 1 ? std::sqrt(squares / (s.n - 1)) : std::numeric_limits<double>::quiet_NaN();
-  s.values = std::move(values);
-  return s;
-}
-
 // Parameter values -> config keys, keeping only the keys the rig depends on.
 objectives::ParameterMap config_values(const objectives::Study& study, const objectives::StudyRig& rig,
                                        const objectives::ParameterMap& named) {
@@ -110,7 +90,7 @@ std::vector<objectives::ObservableStats> run_design(const StrategyContext& conte
       }
       values.push_back(it->second);
     }
-    stats.push_back(summarise(std::move(values)));
+    stats.push_back(objectives::summarise_values(std::move(values)));
   }
   return stats;
 }
