@@ -53,6 +53,11 @@ function(demcal_library name dir)
 endfunction()
 
 demcal_library(demcal_dem dem Eigen3::Eigen OpenMP::OpenMP_CXX)
+# The contact loops are large always-inline compositions; past GCC's growth limits it keeps Eigen's
+# 3-vector operators out of line and passes every contact through memory. Forcing Eigen's own inline
+# hint inside the engine keeps them in registers. sqrt never needs errno here.
+target_compile_definitions(demcal_dem PRIVATE "EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
+target_compile_options(demcal_dem PRIVATE -fno-math-errno)
 demcal_library(demcal_experiments experiments demcal_dem tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 demcal_library(demcal_objectives objectives demcal_experiments)
 demcal_library(demcal_optimizers optimizers demcal_objectives NLopt::nlopt_cxx Ceres::ceres Boost::headers)
