@@ -22,21 +22,25 @@ std::string fmt_vec(const Vec3& v) {
   return s.str();
 }
 
-// Rotation of the body frame by angle phi about body axis k (0, 1, 2).
-Quat axis_rotation(int k, double phi) {
-  Vec3 axis = Vec3::Zero();
-  axis[k] = 1.0;
-  return Quat(Eigen::AngleAxisd(phi, axis));
-}
-
 // Free rigid rotation over h by the symmetric splitting of Dullweber, Leimkuhler and McLachlan:
-// exact rotations about the principal axes in the order 1, 2, 3, 2, 1. Symplectic and keeps |q| = 1.
-void free_rotation(Quat& q, const Vec3& angmom_world, const Vec3& inertia, double h) {
+// rotations about the principal axes in the order 1, 2, 3, 2, 1. Each sub-rotation by phi = L_k/I_k tau
+// uses the Cayley quaternion (1, phi/2 e_k)/|.|, a rotation by 2 atan(phi/2) = phi (1 - phi^2/12 ...):
+// still an exact rotation (so |q| = 1 and time reversibility hold), one square root instead of a sine
+// and a cosine, and for the angles of a DEM step (phi ~ 1e-3) within 1e-7 of phi.
+void free_rotation(Quat& q, const Vec3& angmom_world, const Vec3& inv_inertia, double h) {
   Vec3 lb = q.conjugate() * angmom_world;
   auto sub = [&](int k, double tau) {
-    const double phi = lb[k] / inertia[k] * tau;
-    const Quat r = axis_rotation(k, phi);
-    lb = r.conjugate() * lb;
+    const double half = 0.5 * lb[k] * inv_inertia[k] * tau;
+    const double c = 1.0 / std::sqrt(1.0 + half * half);  // cos of half the angle
+    const double sn = half * c;                           // sin of half the angle
+    // lb in the rotated frame: a plane rotation by minus the full angle about axis k.
+    const double cos_full = c * c - sn * sn, sin_full = 2.0 * c * sn;
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    const double li = lb[i], lj = lb[j];
+    lb[i] = cos_full * li + sin_full * lj;
+    lb[j] = -sin_full * li + cos_full * lj;
+    Quat r(c, 0, 0, 0);
+    r.vec()[k] = sn;
     q = q * r;
   };
   sub(0, 0.5 * h);
@@ -47,9 +51,10 @@ void free_rotation(Quat& q, const Vec3& angmom_world, const Vec3& inertia, doubl
   q.normalize();
 }
 
-Vec3 world_inverse_inertia_times(const Quat& q, const Vec3& inertia, const Vec3& v) {
-  const Vec3 b = q.conjugate() * v;
-  return q * Vec3(b.x() / inertia.x(), b.y() / inertia.y(), b.z() / inertia.z());
+// I^-1 v in the world frame for a body with rotation matrix r and inverse principal inertia `inv_inertia`.
+DEMCAL_ALWAYS_INLINE inline Vec3 world_inverse_inertia_times(const Mat3& r, const Vec3& inv_inertia,
+                                                             const Vec3& v) {
+  return r * (r.transpose() * v).cwiseProduct(inv_inertia);
 }
 
 }  // namespace
@@ -80,17 +85,22 @@ struct System::Impl {
     return (r - axis * axis.dot(r)).norm();
   }
 
+  // Clears the history of a pair that no longer touches; most listed pairs never touched, and their
+  // history is left unwritten.
+  DEMCAL_ALWAYS_INLINE static void forget(ContactHistory& h) {
+    if (h.impact_speed >= 0) h = ContactHistory{};
+  }
+
   // Overlap geometry of one listed member pair; false when the spheres do not touch.
   DEMCAL_ALWAYS_INLINE static bool pair_geometry(const System& s, const Pair& pr, PairGeometry& g) {
     const Vec3 d = s.m_pos_[pr.a] - s.m_pos_[pr.b];
-    const double ra = s.m_radius_[pr.a], rb = s.m_radius_[pr.b];
-    const double rsum = ra + rb;
+    const double rsum = pr.radius_sum;
     const double d2 = d.squaredNorm();
     if (d2 >= rsum * rsum) return false;
     const double dist = std::sqrt(d2);
     g.overlap = rsum - dist;
     g.normal = dist > 0 ? Vec3(d / dist) : Vec3(0, 0, 1);
-    g.radius_eff = ra * rb / rsum;
+    g.radius_eff = pr.radius_eff;
     g.sqrt_rd = std::sqrt(g.radius_eff * g.overlap);
     return true;
   }
@@ -109,7 +119,7 @@ struct System::Impl {
   DEMCAL_ALWAYS_INLINE static void pair_contact(const PairContext& cx, int p, Pair& pr, const PairGeometry& g,
                                                 double share) {
     const System& s = *cx.s;
-    const int ba = s.m_body_[pr.a], bb = s.m_body_[pr.b];
+    const int ba = pr.body_a, bb = pr.body_b;
     const double rb = s.m_radius_[pr.b];
     const Vec3 point = s.m_pos_[pr.b] + g.normal * (rb - 0.5 * g.overlap);
     const Vec3 wa = s.omega_[ba], wb = s.omega_[bb];
@@ -126,10 +136,9 @@ struct System::Impl {
     in.arm_a = arm(arm_a, s.omega_axis_[ba], in.omega_a_norm, cx.arm_mode);
     in.arm_b = arm(arm_b, s.omega_axis_[bb], in.omega_b_norm, cx.arm_mode);
     in.radius_eff = g.radius_eff;
-    const double ma = s.mass_[ba], mb = s.mass_[bb];
-    in.mass_eff = ma * mb / (ma + mb) * share;
+    in.mass_eff = pr.mass_eff * share;
     in.dt = cx.dt;
-    in.coeffs = &s.coeffs_[s.mat_[ba] * cx.nm + s.mat_[bb]];
+    in.coeffs = &s.coeffs_[pr.coeff];
     in.b_is_wall = false;
     ContactOutput out;
     const Impl& impl = *s.impl_;
@@ -157,7 +166,7 @@ struct System::Impl {
       if (touching)
         pair_contact<Law>(cx, p0, s.pairs_[p0], g, 1.0);
       else
-        s.pairs_[p0].history = ContactHistory{};
+        forget(s.pairs_[p0].history);
       return;
     }
     double sum = 0;
@@ -167,13 +176,13 @@ struct System::Impl {
       const bool touching = pair_geometry(s, pr, g);
       s.pair_touch_[p] = touching;
       if (!touching) continue;
-      const PairCoefficients& c = s.coeffs_[s.mat_[s.m_body_[pr.a]] * cx.nm + s.mat_[s.m_body_[pr.b]]];
+      const PairCoefficients& c = s.coeffs_[pr.coeff];
       s.pair_stiffness_[p] = 2.0 * c.youngs_eff * g.sqrt_rd;  // hertz_normal_stiffness
       sum += s.pair_stiffness_[p];
     }
     for (int p = p0; p < p1; ++p) {
       if (!s.pair_touch_[p]) {
-        s.pairs_[p].history = ContactHistory{};
+        forget(s.pairs_[p].history);
         continue;
       }
       pair_contact<Law>(cx, p, s.pairs_[p], s.pair_geometry_[p], s.pair_stiffness_[p] / sum);
@@ -419,6 +428,7 @@ int System::add_body(int template_id, int material, const Vec3& position, const 
   quat_.push_back(orientation.normalized());
   mass_.push_back(t.mass);
   inertia_.push_back(t.principal_inertia);
+  inv_inertia_.push_back(t.principal_inertia.cwiseInverse());
   const Vec3& I = t.principal_inertia;
   b_centred_.push_back(t.members.size() == 1 && t.members[0].offset.squaredNorm() == 0);
   b_isotropic_.push_back(std::abs(I.x() - I.y()) <= 1e-12 * I.x() &&
@@ -488,6 +498,7 @@ void System::remove_bodies(const std::function<bool(int)>& pred) {
   compact_b(quat_);
   compact_b(mass_);
   compact_b(inertia_);
+  compact_b(inv_inertia_);
   compact_b(tmpl_);
   compact_b(mat_);
   compact_b(b_count_);
@@ -527,14 +538,27 @@ void System::remove_bodies(const std::function<bool(int)>& pred) {
   std::vector<Pair> kept;
   kept.reserve(pairs_.size());
   for (const Pair& p : pairs_)
-    if (member_map[p.a] >= 0 && member_map[p.b] >= 0)
-      kept.push_back({member_map[p.a], member_map[p.b], p.history});
+    if (member_map[p.a] >= 0 && member_map[p.b] >= 0) {
+      Pair q = make_pair(member_map[p.a], member_map[p.b]);
+      q.history = p.history;
+      kept.push_back(q);
+    }
   pairs_ = std::move(kept);
   needs_rebuild_ = true;
 }
 
 Vec3 System::anisotropic_angular_velocity(int i) const {
-  return world_inverse_inertia_times(quat_[i], inertia_[i], angmom_[i]);
+  return world_inverse_inertia_times(quat_[i].toRotationMatrix(), inv_inertia_[i], angmom_[i]);
+}
+
+Mat3 System::rotation_of(int i) const {
+  if (b_centred_[i] && b_isotropic_[i]) return Mat3::Identity();  // not needed by a plain sphere
+  return quat_[i].toRotationMatrix();
+}
+
+Vec3 System::omega_with(int i, const Mat3& r) const {
+  if (b_isotropic_[i]) return angmom_[i] * inv_inertia_[i].x();
+  return world_inverse_inertia_times(r, inv_inertia_[i], angmom_[i]);
 }
 
 void System::set_angular_velocity(int i, const Vec3& w) {
@@ -642,14 +666,13 @@ void System::initialize() {
 
 // Places the members of body i; returns the largest squared displacement of one since the last
 // neighbour-list build.
-double System::place_members(int i) {
+double System::place_members(int i, const Mat3& r) {
   const int m0 = b_first_[i], m1 = m0 + b_count_[i];
   if (b_centred_[i]) {
     m_pos_[m0] = pos_[i];
     return (m_pos_[m0] - m_pos_at_build_[m0]).squaredNorm();
   }
   double d2 = 0;
-  const Mat3 r = quat_[i].toRotationMatrix();
   for (int m = m0; m < m1; ++m) {
     m_arm_[m] = r * m_offset_[m];
     m_pos_[m] = pos_[i] + m_arm_[m];
@@ -661,7 +684,22 @@ double System::place_members(int i) {
 void System::update_members() {
   const int nb = num_bodies();
 #pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-  for (int i = 0; i < nb; ++i) place_members(i);
+  for (int i = 0; i < nb; ++i) place_members(i, rotation_of(i));
+}
+
+System::Pair System::make_pair(int a, int b) const {
+  Pair p;
+  p.a = a;
+  p.b = b;
+  p.body_a = m_body_[a];
+  p.body_b = m_body_[b];
+  p.coeff = mat_[p.body_a] * materials_.size() + mat_[p.body_b];
+  const double ra = m_radius_[a], rb = m_radius_[b];
+  p.radius_sum = ra + rb;
+  p.radius_eff = ra * rb / p.radius_sum;
+  const double ma = mass_[p.body_a], mb = mass_[p.body_b];
+  p.mass_eff = ma * mb / (ma + mb);
+  return p;
 }
 
 void System::rebuild() {
@@ -723,8 +761,7 @@ void System::rebuild() {
                 const int b = sorted[k];
                 if (b <= a || m_body_[b] == ba) continue;
                 const double reach = m_radius_[a] + m_radius_[b] + skin;
-                if ((m_pos_[a] - m_pos_[b]).squaredNorm() < reach * reach)
-                  out.push_back({a, b, ContactHistory{}});
+                if ((m_pos_[a] - m_pos_[b]).squaredNorm() < reach * reach) out.push_back(make_pair(a, b));
               }
             }
       }
@@ -735,10 +772,9 @@ void System::rebuild() {
     for (auto& v : per_thread) fresh.insert(fresh.end(), v.begin(), v.end());
   }
   // Members are stored body by body, so body(a) <= body(b) whenever a < b.
-  auto key_less = [this](const Pair& x, const Pair& y) {
-    const int xa = m_body_[x.a], xb = m_body_[x.b], ya = m_body_[y.a], yb = m_body_[y.b];
-    if (xa != ya) return xa < ya;
-    if (xb != yb) return xb < yb;
+  auto key_less = [](const Pair& x, const Pair& y) {
+    if (x.body_a != y.body_a) return x.body_a < y.body_a;
+    if (x.body_b != y.body_b) return x.body_b < y.body_b;
     if (x.a != y.a) return x.a < y.a;
     return x.b < y.b;
   };
@@ -803,8 +839,8 @@ void System::rebuild() {
   needs_rebuild_ = false;
 }
 
-void System::body_kinematics(int i) {
-  omega_[i] = angular_velocity(i);
+void System::body_kinematics(int i, const Mat3& r) {
+  omega_[i] = omega_with(i, r);
   // Once per body rather than once per contact: the rolling arm and torque need |omega| and its axis.
   omega_norm_[i] = omega_[i].norm();
   omega_axis_[i] = omega_norm_[i] > 0 ? Vec3(omega_[i] / omega_norm_[i]) : Vec3::Zero();
@@ -822,23 +858,23 @@ void System::compute_forces(bool kinematics_ready) {
     resize_kinematics();
     const int nb = num_bodies();
 #pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-    for (int i = 0; i < nb; ++i) body_kinematics(i);
+    for (int i = 0; i < nb; ++i) body_kinematics(i, rotation_of(i));
   }
   impl_->pair_kernel(*this);
   impl_->body_kernel(*this);
 }
 
-void System::kick_body(int i, double h) {
+void System::kick_body(int i, double h, const Mat3& r) {
   vel_[i] += force_[i] * (h / mass_[i]);
   angmom_[i] += torque_[i] * h;
   // Rolling resistance may stop a rotation but never reverse it within the step.
   const Vec3 tr = rolling_torque_[i];
   if (tr.squaredNorm() == 0) return;
-  const Vec3 w = angular_velocity(i);
+  const Vec3 w = omega_with(i, r);
   const double wn = w.norm();
   if (wn == 0) return;
-  const Vec3 dw = b_isotropic_[i] ? Vec3(tr * (h / inertia_[i].x()))
-                                  : world_inverse_inertia_times(quat_[i], inertia_[i], tr * h);
+  const Vec3 dw = b_isotropic_[i] ? Vec3(tr * (h * inv_inertia_[i].x()))
+                                  : world_inverse_inertia_times(r, inv_inertia_[i], tr * h);
   const double along = -dw.dot(w) / wn;  // reduction of |omega| along its direction
   const double scale = along > wn ? wn / along : 1.0;
   angmom_[i] += tr * (h * scale);
@@ -847,19 +883,19 @@ void System::kick_body(int i, double h) {
 void System::drift_body(int i, double h) {
   pos_[i] += vel_[i] * h;
   if (b_centred_[i] && b_isotropic_[i]) {
-    // A plain sphere: orientation only for output, exact rotation about omega.
-    const Vec3 w = angmom_[i] / inertia_[i].x();
-    const double a = w.norm() * h;
-    if (a > 0) quat_[i] = (Quat(Eigen::AngleAxisd(a, w.normalized())) * quat_[i]).normalized();
+    // A plain sphere: its orientation is only output, so it turns by the normalised first-order
+    // quaternion of omega h (exact to second order in the angle) instead of an exact sin/cos rotation.
+    const Vec3 half = angmom_[i] * (0.5 * h * inv_inertia_[i].x());
+    quat_[i] = (Quat(1.0, half.x(), half.y(), half.z()) * quat_[i]).normalized();
     return;
   }
-  free_rotation(quat_[i], angmom_[i], inertia_[i], h);
+  free_rotation(quat_[i], angmom_[i], inv_inertia_[i], h);
 }
 
 void System::kick(double h) {
   const int nb = num_bodies();
 #pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-  for (int i = 0; i < nb; ++i) kick_body(i, h);
+  for (int i = 0; i < nb; ++i) kick_body(i, h, rotation_of(i));
 }
 
 // One pass per body for the closing half kick of the previous step (when `close_previous`), this step's
@@ -874,11 +910,13 @@ double System::advance_bodies(double h, bool close_previous) {
                                                     : d2) \
     num_threads(settings_.threads) if (settings_.threads > 1)
   for (int i = 0; i < nb; ++i) {
-    if (close_previous) kick_body(i, 0.5 * h);
-    kick_body(i, 0.5 * h);
+    const Mat3 r_before = rotation_of(i);
+    if (close_previous) kick_body(i, 0.5 * h, r_before);
+    kick_body(i, 0.5 * h, r_before);
     drift_body(i, h);
-    body_kinematics(i);
-    d2 = std::max(d2, place_members(i));
+    const Mat3 r_after = rotation_of(i);
+    body_kinematics(i, r_after);
+    d2 = std::max(d2, place_members(i, r_after));
   }
   return std::sqrt(d2);
 }

@@ -130,13 +130,17 @@ class System {
   void initialize();
   void rebuild();
   void compute_forces(bool kinematics_ready = false);
-  DEMCAL_ALWAYS_INLINE inline void body_kinematics(int i);
+  // Rotation matrix of body i, needed only by bodies with members off the centre or anisotropic inertia.
+  DEMCAL_ALWAYS_INLINE inline Mat3 rotation_of(int i) const;
+  // Angular velocity from the angular momentum, with the body's rotation matrix r.
+  DEMCAL_ALWAYS_INLINE inline Vec3 omega_with(int i, const Mat3& r) const;
+  DEMCAL_ALWAYS_INLINE inline void body_kinematics(int i, const Mat3& r);
   void resize_kinematics();
-  DEMCAL_ALWAYS_INLINE inline double place_members(int i);
+  DEMCAL_ALWAYS_INLINE inline double place_members(int i, const Mat3& r);
   void check_state() const;
   Vec3 anisotropic_angular_velocity(int i) const;
   void update_members();
-  DEMCAL_ALWAYS_INLINE inline void kick_body(int i, double h);
+  DEMCAL_ALWAYS_INLINE inline void kick_body(int i, double h, const Mat3& r);
   DEMCAL_ALWAYS_INLINE inline void drift_body(int i, double h);
   void kick(double h);
   double advance_bodies(double h, bool close_previous);
@@ -155,7 +159,8 @@ class System {
 
   std::vector<Quat> quat_;
   std::vector<double> mass_;
-  std::vector<Vec3> inertia_;  // principal, body frame
+  std::vector<Vec3> inertia_;      // principal, body frame
+  std::vector<Vec3> inv_inertia_;  // its inverse, so the integrator multiplies instead of dividing
   std::vector<int> tmpl_, mat_, b_first_, b_count_, b_contacts_, b_wall_contacts_;
   std::vector<char> b_isotropic_;
   std::vector<char> b_centred_;  // a single member at the centre of mass (a plain sphere)
@@ -168,10 +173,16 @@ class System {
   std::vector<Vec3> m_arm_;  // world offset from the body's centre of mass
 
   // Member pairs (half list, sorted by body pair then members).
+  // What the contact loop needs of a listed pair and does not change between list builds is kept with
+  // it, so a step reads one record per pair instead of gathering radii, bodies and materials again.
   struct Pair {
-    int a, b;  // members, body(a) < body(b)
+    int a, b;                                 // members, body(a) < body(b)
+    int body_a, body_b;                       // their bodies
+    int coeff;                                // index into coeffs_
+    double radius_sum, radius_eff, mass_eff;  // ra + rb, ra rb / (ra + rb), ma mb / (ma + mb)
     ContactHistory history;
   };
+  Pair make_pair(int a, int b) const;
   std::vector<Pair> pairs_;
   std::vector<int> group_start_;  // pairs [group_start_[g], group_start_[g+1]) share a body pair
   // What one touching pair adds to one of its bodies; entries 2p (body of a) and 2p + 1 (body of b),
