@@ -20,19 +20,25 @@ struct PairCoefficients {
   double rolling_friction = 0;
   double cohesion_energy_density = 0;
   double restitution_velocity_scale = 0;  // v0 of e(v); 0 = constant restitution
+  // Damping coefficients are gamma = factor * sqrt(sqrt(R* delta) m*) with the square root shared by the
+  // normal and tangential laws: gamma_n = 2 sqrt(5/6) beta sqrt(2 Y*) (.), gamma_t = 2 sqrt(5/6) beta sqrt(8
+  // G*) (.).
+  double normal_damping_factor = 0;      // without beta, which may depend on the impact speed
+  double tangential_damping_factor = 0;  // with beta
 };
 
 // Everything a contact needs, in world coordinates. The normal points from body b to body a.
 struct ContactInput {
   double overlap;          // > 0
   double sqrt_rd;          // sqrt(radius_eff * overlap), shared by the normal, tangential and rolling laws
+  double sqrt_rd_mass;     // sqrt(sqrt_rd * mass_eff), shared by the normal and tangential damping
   Vec3 normal;             // unit, from b to a
   Vec3 relative_velocity;  // of a's contact point relative to b's
   Vec3 omega_a, omega_b;   // body angular velocities (walls: their angular velocity)
-  double omega_a_norm, omega_b_norm;  // their lengths
-  double arm_a, arm_b;  // rolling lever arms: body centre of mass to contact point, across omega
-  double radius_eff;    // R*
-  double mass_eff;      // m*, already scaled by this contact's share of its body-pair group
+  Vec3 axis_a, axis_b;     // omega / |omega|, zero when not spinning (b: unused for a wall)
+  double arm_a, arm_b;     // rolling lever arms: body centre of mass to contact point, across omega
+  double radius_eff;       // R*
+  double mass_eff;         // m*, already scaled by this contact's share of its body-pair group
   double dt;
   const PairCoefficients* coeffs;
   bool b_is_wall;
@@ -75,7 +81,7 @@ struct HertzNormal {
       const double e = c.restitution * std::pow(h.impact_speed / c.restitution_velocity_scale, -0.2);
       beta = damping_of(e);
     }
-    const double gamma = 2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(stiffness * in.mass_eff);
+    const double gamma = c.normal_damping_factor * beta * in.sqrt_rd_mass;
     return elastic - gamma * vn;
   }
 };
@@ -88,12 +94,12 @@ struct MindlinHistoryTangential {
     const PairCoefficients& c = *in.coeffs;
     const double kt = 8.0 * c.shear_eff * in.sqrt_rd;
     // Keep the spring in the current tangent plane without changing its length.
-    const double len0 = h.shear.norm();
+    const double len0_sq = h.shear.squaredNorm();
     h.shear -= in.normal * in.normal.dot(h.shear);
-    const double len1 = h.shear.norm();
-    if (len1 > 0) h.shear *= len0 / len1;
+    const double len1_sq = h.shear.squaredNorm();
+    if (len1_sq > 0) h.shear *= std::sqrt(len0_sq / len1_sq);
     h.shear += vt * in.dt;
-    const double gamma = 2.0 * std::sqrt(5.0 / 6.0) * c.damping_beta * std::sqrt(kt * in.mass_eff);
+    const double gamma = c.tangential_damping_factor * in.sqrt_rd_mass;
     const Vec3 elastic = -kt * h.shear;
     const double cap = c.static_friction * std::max(fn, 0.0);
     const double e2 = elastic.squaredNorm();
@@ -116,12 +122,8 @@ struct ConstantDirectionalTorqueRolling {
   DEMCAL_ALWAYS_INLINE static void torque(const ContactInput& in, ContactHistory&, double fn,
                                           ContactOutput& out) {
     const double mr = in.coeffs->rolling_friction * fn;
-    const double wa = in.omega_a_norm;
-    if (wa > 0) out.rolling_torque_a = -(mr * in.arm_a / wa) * in.omega_a;
-    if (!in.b_is_wall) {
-      const double wb = in.omega_b_norm;
-      if (wb > 0) out.rolling_torque_b = -(mr * in.arm_b / wb) * in.omega_b;
-    }
+    out.rolling_torque_a = -(mr * in.arm_a) * in.axis_a;
+    if (!in.b_is_wall) out.rolling_torque_b = -(mr * in.arm_b) * in.axis_b;
   }
 };
 

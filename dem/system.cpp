@@ -131,12 +131,13 @@ struct System::Impl {
     in.relative_velocity = (s.vel_[ba] + wa.cross(arm_a)) - (s.vel_[bb] + wb.cross(arm_b));
     in.omega_a = wa;
     in.omega_b = wb;
-    in.omega_a_norm = s.omega_norm_[ba];
-    in.omega_b_norm = s.omega_norm_[bb];
-    in.arm_a = arm(arm_a, s.omega_axis_[ba], in.omega_a_norm, cx.arm_mode);
-    in.arm_b = arm(arm_b, s.omega_axis_[bb], in.omega_b_norm, cx.arm_mode);
+    in.axis_a = s.omega_axis_[ba];
+    in.axis_b = s.omega_axis_[bb];
+    in.arm_a = arm(arm_a, in.axis_a, s.omega_norm_[ba], cx.arm_mode);
+    in.arm_b = arm(arm_b, in.axis_b, s.omega_norm_[bb], cx.arm_mode);
     in.radius_eff = g.radius_eff;
     in.mass_eff = pr.mass_eff * share;
+    in.sqrt_rd_mass = std::sqrt(g.sqrt_rd * in.mass_eff);
     in.dt = cx.dt;
     in.coeffs = &s.coeffs_[pr.coeff];
     in.b_is_wall = false;
@@ -312,12 +313,13 @@ struct System::Impl {
         in.relative_velocity = s.vel_[i] + wi.cross(arm_i) - wall.velocity_at(t.point);
         in.omega_a = wi;
         in.omega_b = wall.motion().angular_velocity;
-        in.omega_a_norm = s.omega_norm_[i];
-        in.omega_b_norm = in.omega_b.norm();
-        in.arm_a = arm(arm_i, s.omega_axis_[i], in.omega_a_norm, arm_mode);
+        in.axis_a = s.omega_axis_[i];
+        in.axis_b = Vec3::Zero();
+        in.arm_a = arm(arm_i, in.axis_a, s.omega_norm_[i], arm_mode);
         in.arm_b = 0;
         in.radius_eff = s.m_radius_[m];
         in.mass_eff = s.mass_[i] * (stiffness_sum[t.wall] > 0 ? t.stiffness / stiffness_sum[t.wall] : 0);
+        in.sqrt_rd_mass = std::sqrt(t.sqrt_rd * in.mass_eff);
         in.dt = dt;
         in.coeffs = &s.coeffs_[s.mat_[i] * nm + wall.material()];
         in.b_is_wall = true;
@@ -625,6 +627,9 @@ void System::initialize() {
       c.shear_eff = 1.0 / ((2 - A.poisson_ratio) / A.shear_modulus + (2 - B.poisson_ratio) / B.shear_modulus);
       c.restitution = p.restitution;
       c.damping_beta = damping_for_restitution(p.restitution, settings_.restitution_model);
+      c.normal_damping_factor = 2.0 * std::sqrt(5.0 / 6.0) * std::sqrt(2.0 * c.youngs_eff);
+      c.tangential_damping_factor =
+          2.0 * std::sqrt(5.0 / 6.0) * c.damping_beta * std::sqrt(8.0 * c.shear_eff);
       c.static_friction = p.static_friction;
       c.rolling_friction = p.rolling_friction;
       c.cohesion_energy_density = p.cohesion_energy_density;
@@ -898,8 +903,8 @@ void System::kick(double h) {
   for (int i = 0; i < nb; ++i) kick_body(i, h, rotation_of(i));
 }
 
-// One pass per body for the closing half kick of the previous step (when `close_previous`), this step's
-// opening half kick, the drift, the angular velocity at the force evaluation and the member positions:
+// One pass per body for the closing half kick of the previous step (when `close_previous`) merged with this
+// step's opening half kick, the drift, the angular velocity at the force evaluation and the member positions:
 // each body's updates are those of separate passes, in the same order. Returns how far a member has
 // moved at most since the last neighbour-list build.
 double System::advance_bodies(double h, bool close_previous) {
@@ -911,8 +916,9 @@ double System::advance_bodies(double h, bool close_previous) {
     num_threads(settings_.threads) if (settings_.threads > 1)
   for (int i = 0; i < nb; ++i) {
     const Mat3 r_before = rotation_of(i);
-    if (close_previous) kick_body(i, 0.5 * h, r_before);
-    kick_body(i, 0.5 * h, r_before);
+    // The previous step's closing half kick and this step's opening one use the same forces, so they
+    // are one full kick (leapfrog); the rolling-torque clamp then limits the full step's spin change.
+    kick_body(i, close_previous ? h : 0.5 * h, r_before);
     drift_body(i, h);
     const Mat3 r_after = rotation_of(i);
     body_kinematics(i, r_after);
