@@ -83,3 +83,7 @@ foreach(layer dem experiments objectives optimizers diagnosis apps)
     catch_discover_tests(test_${layer} TEST_PREFIX "${layer}:" PROPERTIES TIMEOUT 1200)
   endif()
 endforeach()
+# The apps tests run the demcal executable itself.
+if(TARGET test_apps)
+  add_dependencies(test_apps demcal)
+endif()

@@ -22,8 +22,8 @@ int run_bench(const std::vector<std::string>& args) {
       "spheres", po::value(&settle.spheres)->default_value(settle.spheres), "settle: number of spheres")(
       "pieces", po::value(&clumps.pieces)->default_value(clumps.pieces), "clumps: number of stem pieces")(
       "resolution", po::value(&clumps.resolution)->default_value(clumps.resolution),
-      "clumps: stem model resolution")("steps", po::value(&steps),
-                                       "time steps (settle: 30000, clumps: 20000)")(
+      "clumps: stem model resolution")(
+      "steps", po::value(&steps), "time steps (settle: 30000, clumps: 80000, which lands the top layer)")(
       "warmup", po::value(&settle.warmup)->default_value(settle.warmup),
       "settle: untimed steps before the timed ones")("threads", po::value(&threads)->default_value(1),
                                                      "engine threads")(

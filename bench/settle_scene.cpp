@@ -139,19 +139,21 @@ nlohmann::json run_clump_box(const ClumpBoxOptions& o) {
   materials.set_pair(mat, mat, p);
   dem::SystemSettings st;
   st.threads = o.threads;
-  st.domain_lo = Vec3(-0.1, -0.1, -0.05);
-  st.domain_hi = Vec3(0.1, 0.1, 0.5);
-  dem::System s(std::move(materials), st);
+  // Pieces on a loose lattice with random orientations, one 22 mm cell each, stacked as high as the
+  // piece count needs; the domain reaches a cell above the top layer.
   const double half = 0.04;
+  const double cell = 0.022;
+  const int per_row = static_cast<int>(2 * half / cell);
+  const int layers = (o.pieces + per_row * per_row - 1) / (per_row * per_row);
+  st.domain_lo = Vec3(-0.1, -0.1, -0.05);
+  st.domain_hi = Vec3(0.1, 0.1, 0.012 + cell * (layers + 1));
+  dem::System s(std::move(materials), st);
   add_box(s, mat, half);
   const auto res = dem::parse_stem_resolution(o.resolution);
   std::vector<int> templates;
   for (double len : {0.010, 0.015, 0.020})
     templates.push_back(s.add_template(dem::make_stem(dem::stem_preset(res, 7e-3, len))));
-  // Pieces on a loose lattice with random orientations, one 22 mm cell each.
   std::mt19937_64 rng(o.seed);
-  const double cell = 0.022;
-  const int per_row = static_cast<int>(2 * half / cell);
   int members = 0;
   for (int i = 0; i < o.pieces; ++i) {
     const int ix = i % per_row, iy = (i / per_row) % per_row, iz = i / (per_row * per_row);

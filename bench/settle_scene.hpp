@@ -16,7 +16,7 @@ struct SettleOptions {
 
 struct ClumpBoxOptions {
   int pieces = 300;
-  std::int64_t steps = 20000;
+  std::int64_t steps = 80000;  // 0.5 s: the top layer of 300 pieces lands
   int threads = 1;
   std::uint64_t seed = 1;
   std::string resolution = "coarse";
