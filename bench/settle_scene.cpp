@@ -90,6 +90,7 @@ nlohmann::json finish(dem::System& s, std::int64_t steps, int threads, double wa
           {"bodies", s.num_bodies()},
           {"timestep_s", s.dt()},
           {"neighbor_rebuilds", s.neighbor_rebuilds()},
+          {"spatial_sorts", s.spatial_sorts()},
           {"final_kinetic_energy_J", s.kinetic_energy()},
           {"final_com_height_mm", 1e3 * zsum / msum}};
 }

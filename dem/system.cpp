@@ -203,7 +203,7 @@ struct System::Impl {
     s.force_[i] = s.mass_[i] * s.settings_.gravity;
     s.torque_[i].setZero();
     s.rolling_torque_[i].setZero();
-    for (const auto& field : s.fields_) field->apply(i, s, s.force_[i], s.torque_[i]);
+    for (const auto& field : s.fields_) field->apply(s.id_[i], s, s.force_[i], s.torque_[i]);
     Vec3 f = Vec3::Zero(), t = Vec3::Zero(), tr = Vec3::Zero();
     int contacts = 0;
     for (int k = s.body_pair_start_[i]; k < s.body_pair_start_[i + 1]; ++k) {
@@ -424,7 +424,9 @@ int System::add_body(int template_id, int material, const Vec3& position, const 
                      const Vec3& velocity, const Vec3& angular_velocity) {
   const ClumpTemplate& t = templates_.at(template_id);
   if (material < 0 || material >= materials_.size()) throw std::out_of_range("add_body: bad material index");
-  const int id = num_bodies();
+  const int id = num_bodies();  // appended: its slot is its id until the next sort
+  slot_.push_back(id);
+  id_.push_back(id);
   pos_.push_back(position);
   vel_.push_back(velocity);
   quat_.push_back(orientation.normalized());
@@ -477,8 +479,8 @@ void System::remove_bodies(const std::function<bool(int)>& pred) {
   const int nb = num_bodies();
   std::vector<int> body_map(nb, -1), member_map(num_members(), -1);
   int nb_new = 0, nm_new = 0;
-  for (int i = 0; i < nb; ++i) {
-    if (pred(i)) continue;
+  for (int i = 0; i < nb; ++i) {  // i: a slot
+    if (pred(id_[i])) continue;
     body_map[i] = nb_new;
     for (int k = 0; k < b_count_[i]; ++k) member_map[b_first_[i] + k] = nm_new + k;
     nm_new += b_count_[i];
@@ -491,6 +493,14 @@ void System::remove_bodies(const std::function<bool(int)>& pred) {
       if (body_map[i] >= 0) v[j++] = v[i];
     v.resize(nb_new);
   };
+  // Surviving ids close up in id order.
+  std::vector<int> new_id(nb, -1);
+  for (int e = 0, next = 0; e < nb; ++e)
+    if (body_map[slot_[e]] >= 0) new_id[e] = next++;
+  compact_b(id_);
+  for (int& e : id_) e = new_id[e];
+  slot_.assign(nb_new, 0);
+  for (int k = 0; k < nb_new; ++k) slot_[id_[k]] = k;
   compact_b(pos_);
   compact_b(vel_);
   compact_b(angmom_);
@@ -563,17 +573,19 @@ Vec3 System::omega_with(int i, const Mat3& r) const {
   return world_inverse_inertia_times(r, inv_inertia_[i], angmom_[i]);
 }
 
-void System::set_angular_velocity(int i, const Vec3& w) {
+void System::set_angular_velocity(int id, const Vec3& w) {
+  const int i = slot_[id];
   const Vec3 wb = quat_[i].conjugate() * w;
   const Vec3& I = inertia_[i];
   angmom_[i] = quat_[i] * Vec3(I.x() * wb.x(), I.y() * wb.y(), I.z() * wb.z());
 }
 
-void System::set_pose(int i, const Vec3& p, const Quat& q) {
-  const Vec3 w = angular_velocity(i);
+void System::set_pose(int id, const Vec3& p, const Quat& q) {
+  const int i = slot_[id];
+  const Vec3 w = slot_angular_velocity(i);
   pos_[i] = p;
   quat_[i] = q.normalized();
-  set_angular_velocity(i, w);
+  set_angular_velocity(id, w);
   for (int m = b_first_[i]; m < b_first_[i] + b_count_[i]; ++m) {
     m_arm_[m] = quat_[i] * m_offset_[m];
     m_pos_[m] = pos_[i] + m_arm_[m];
@@ -707,7 +719,124 @@ System::Pair System::make_pair(int a, int b) const {
   return p;
 }
 
+// Puts the bodies in the order of a linear cell grid (x fastest, then y, then z) and their members with
+// them, so that bodies near in space are near in memory; the cell is the largest body's bounding
+// diameter. Ids keep pointing at the same bodies; pairs and wall slots carry their histories along.
+void System::sort_bodies() {
+  const int nb = num_bodies();
+  last_sort_step_ = step_count_;
+  if (nb < 2) return;
+  double cell = 0;
+  for (const auto& t : templates_) cell = std::max(cell, 2 * t.bounding_radius);
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Vec3& p : pos_) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Vec3 extent = hi - lo;
+  auto dims_for = [&](double c) {
+    return std::array<std::int64_t, 3>{static_cast<std::int64_t>(extent.x() / c) + 1,
+                                       static_cast<std::int64_t>(extent.y() / c) + 1,
+                                       static_cast<std::int64_t>(extent.z() / c) + 1};
+  };
+  auto dims = dims_for(cell);
+  while (dims[0] * dims[1] * dims[2] > 8L * nb + 1000) {  // stray bodies: coarser cells
+    cell *= 1.5;
+    dims = dims_for(cell);
+  }
+  std::vector<std::int64_t> key(nb);
+  for (int i = 0; i < nb; ++i) {
+    const Vec3 r = (pos_[i] - lo) / cell;
+    const std::int64_t cx = std::min<std::int64_t>(dims[0] - 1, static_cast<std::int64_t>(r.x()));
+    const std::int64_t cy = std::min<std::int64_t>(dims[1] - 1, static_cast<std::int64_t>(r.y()));
+    const std::int64_t cz = std::min<std::int64_t>(dims[2] - 1, static_cast<std::int64_t>(r.z()));
+    key[i] = (cz * dims[1] + cy) * dims[0] + cx;
+  }
+  std::vector<int> order(nb);  // order[new slot] = old slot
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
+  bool identity = true;
+  for (int k = 0; k < nb && identity; ++k) identity = order[k] == k;
+  if (identity) return;
+  ++sorts_;
+
+  // Members, body by body in the new order.
+  const int nm = num_members();
+  std::vector<int> member_order;  // member_order[new member] = old member
+  member_order.reserve(nm);
+  std::vector<int> new_slot(nb);
+  for (int k = 0; k < nb; ++k) {
+    new_slot[order[k]] = k;
+    for (int m = b_first_[order[k]]; m < b_first_[order[k]] + b_count_[order[k]]; ++m)
+      member_order.push_back(m);
+  }
+  std::vector<int> member_map(nm);  // old member -> new member
+  for (int m = 0; m < nm; ++m) member_map[member_order[m]] = m;
+
+  auto permute = [](auto& v, const std::vector<int>& from) {
+    if (v.size() != from.size()) return;  // not sized yet (kinematics before the first step)
+    auto old = v;
+    for (size_t k = 0; k < from.size(); ++k) v[k] = old[from[k]];
+  };
+  permute(id_, order);
+  for (int k = 0; k < nb; ++k) slot_[id_[k]] = k;
+  permute(pos_, order);
+  permute(vel_, order);
+  permute(angmom_, order);
+  permute(force_, order);
+  permute(torque_, order);
+  permute(rolling_torque_, order);
+  permute(omega_, order);
+  permute(omega_norm_, order);
+  permute(omega_axis_, order);
+  permute(quat_, order);
+  permute(mass_, order);
+  permute(inertia_, order);
+  permute(inv_inertia_, order);
+  permute(tmpl_, order);
+  permute(mat_, order);
+  permute(b_count_, order);
+  permute(b_contacts_, order);
+  permute(b_wall_contacts_, order);
+  permute(b_isotropic_, order);
+  permute(b_centred_, order);
+  permute(b_wall_mask_, order);
+  for (int k = 0, first = 0; k < nb; ++k) {
+    b_first_[k] = first;
+    first += b_count_[k];
+  }
+  permute(m_body_, member_order);
+  for (int& b : m_body_) b = new_slot[b];
+  permute(m_radius_, member_order);
+  permute(m_offset_, member_order);
+  permute(m_pos_, member_order);
+  permute(m_pos_at_build_, member_order);
+  permute(m_arm_, member_order);
+  {
+    const auto old = wall_slots_;
+    for (int m = 0; m < nm; ++m)
+      std::copy_n(old.begin() + static_cast<std::ptrdiff_t>(member_order[m]) * kWallSlots, kWallSlots,
+                  wall_slots_.begin() + static_cast<std::ptrdiff_t>(m) * kWallSlots);
+  }
+  // Pairs keep body(a) < body(b): a pair whose bodies swapped order swaps its members, and its history,
+  // which is a's relative to b's, changes sign.
+  for (Pair& p : pairs_) {
+    int a = member_map[p.a], b = member_map[p.b];
+    ContactHistory h = p.history;
+    if (m_body_[a] > m_body_[b]) {
+      std::swap(a, b);
+      h.shear = -h.shear;
+      h.rolling_torque = -h.rolling_torque;
+    }
+    p = make_pair(a, b);
+    p.history = h;
+  }
+}
+
 void System::rebuild() {
+  if (settings_.sort_every > 0 &&
+      (last_sort_step_ < 0 || step_count_ - last_sort_step_ >= settings_.sort_every))
+    sort_bodies();
   ++rebuilds_;
   const int nm = num_members();
   const int nb = num_bodies();
@@ -935,9 +1064,9 @@ void System::check_state() const {
                                  (pos_[i].array() <= settings_.domain_hi.array()).all());
     if (finite && inside) continue;
     std::ostringstream msg;
-    msg << (finite ? "body left the domain" : "non-finite state (the simulation blew up)") << ": body " << i
-        << " (template '" << templates_[tmpl_[i]].name << "') at t = " << time_ << " s, step " << step_count_
-        << ", position " << fmt_vec(pos_[i]) << " m, velocity " << fmt_vec(vel_[i]) << " m/s";
+    msg << (finite ? "body left the domain" : "non-finite state (the simulation blew up)") << ": body "
+        << id_[i] << " (template '" << templates_[tmpl_[i]].name << "') at t = " << time_ << " s, step "
+        << step_count_ << ", position " << fmt_vec(pos_[i]) << " m, velocity " << fmt_vec(vel_[i]) << " m/s";
     if (box) msg << "; domain " << fmt_vec(settings_.domain_lo) << " to " << fmt_vec(settings_.domain_hi);
     msg << "; time step " << dt_ << " s (" << 100 * dt_ / rayleigh_time() << " % of Rayleigh)";
     throw SimulationError(msg.str());
@@ -977,7 +1106,7 @@ double System::translational_kinetic_energy() const {
 
 double System::rotational_kinetic_energy() const {
   double e = 0;
-  for (int i = 0; i < num_bodies(); ++i) e += 0.5 * angular_velocity(i).dot(angmom_[i]);
+  for (int i = 0; i < num_bodies(); ++i) e += 0.5 * slot_angular_velocity(i).dot(angmom_[i]);
   return e;
 }
 

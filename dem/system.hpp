@@ -38,6 +38,9 @@ struct SystemSettings {
   Vec3 domain_lo{0, 0, 0}, domain_hi{0, 0, 0};
   int threads = 1;
   int check_every = 100;  // steps between blow-up checks
+  // Steps between spatial re-sorts of the bodies (at the next neighbour-list build; 0 = never). Keeps
+  // neighbours close in memory, as LIGGGHTS's atom_modify sort does every 1000 steps.
+  int sort_every = 1000;
 };
 
 class SimulationError : public std::runtime_error {
@@ -86,36 +89,37 @@ class System {
   double skin() const;
 
   // --- state ---
+  // Body ids are those add_body returned (shifted down by remove_bodies). Inside, the engine keeps the
+  // bodies in its own spatial order for memory locality and maps ids to slots; member indices follow
+  // that order and may change between steps, so look them up through first_member() each time.
   int num_bodies() const { return static_cast<int>(pos_.size()); }
   int num_members() const { return static_cast<int>(m_body_.size()); }
-  const Vec3& position(int i) const { return pos_[i]; }
-  const Vec3& velocity(int i) const { return vel_[i]; }
-  Vec3 angular_velocity(int i) const {
-    if (b_isotropic_[i]) return angmom_[i] / inertia_[i].x();
-    return anisotropic_angular_velocity(i);
-  }
-  const Quat& orientation(int i) const { return quat_[i]; }
-  double mass(int i) const { return mass_[i]; }
-  int template_of(int i) const { return tmpl_[i]; }
-  int material_of(int i) const { return mat_[i]; }
-  void set_velocity(int i, const Vec3& v) { vel_[i] = v; }
+  const Vec3& position(int i) const { return pos_[slot_[i]]; }
+  const Vec3& velocity(int i) const { return vel_[slot_[i]]; }
+  Vec3 angular_velocity(int i) const { return slot_angular_velocity(slot_[i]); }
+  const Quat& orientation(int i) const { return quat_[slot_[i]]; }
+  double mass(int i) const { return mass_[slot_[i]]; }
+  int template_of(int i) const { return tmpl_[slot_[i]]; }
+  int material_of(int i) const { return mat_[slot_[i]]; }
+  void set_velocity(int i, const Vec3& v) { vel_[slot_[i]] = v; }
   void set_angular_velocity(int i, const Vec3& w);
   void set_pose(int i, const Vec3& p, const Quat& q);
-  const Vec3& force(int i) const { return force_[i]; }
+  const Vec3& force(int i) const { return force_[slot_[i]]; }
   // Members in world coordinates.
-  int member_body(int m) const { return m_body_[m]; }
+  int member_body(int m) const { return id_[m_body_[m]]; }
   const Vec3& member_position(int m) const { return m_pos_[m]; }
   double member_radius(int m) const { return m_radius_[m]; }
-  int first_member(int body) const { return b_first_[body]; }
-  int member_count(int body) const { return b_count_[body]; }
+  int first_member(int body) const { return b_first_[slot_[body]]; }
+  int member_count(int body) const { return b_count_[slot_[body]]; }
 
   double translational_kinetic_energy() const;
   double rotational_kinetic_energy() const;
   double kinetic_energy() const { return translational_kinetic_energy() + rotational_kinetic_energy(); }
   double gravitational_potential_energy() const;  // relative to the origin, along gravity
   // Contacts of each body in the last force evaluation (members and walls).
-  int contact_count(int body) const { return b_contacts_[body]; }
-  int wall_contact_count(int body) const { return b_wall_contacts_[body]; }
+  int contact_count(int body) const { return b_contacts_[slot_[body]]; }
+  int wall_contact_count(int body) const { return b_wall_contacts_[slot_[body]]; }
+  std::int64_t spatial_sorts() const { return sorts_; }
   // Total force that bodies exerted on wall w in the last force evaluation.
   Vec3 wall_force(int w) const { return wall_force_.at(w); }
   std::int64_t neighbor_rebuilds() const { return rebuilds_; }
@@ -138,7 +142,12 @@ class System {
   void resize_kinematics();
   DEMCAL_ALWAYS_INLINE inline double place_members(int i, const Mat3& r);
   void check_state() const;
-  Vec3 anisotropic_angular_velocity(int i) const;
+  Vec3 anisotropic_angular_velocity(int k) const;  // k: a slot
+  Vec3 slot_angular_velocity(int k) const {
+    if (b_isotropic_[k]) return angmom_[k] / inertia_[k].x();
+    return anisotropic_angular_velocity(k);
+  }
+  void sort_bodies();
   void update_members();
   DEMCAL_ALWAYS_INLINE inline void kick_body(int i, double h, const Mat3& r);
   DEMCAL_ALWAYS_INLINE inline void drift_body(int i, double h);
@@ -151,7 +160,9 @@ class System {
   std::vector<Wall> walls_;
   std::vector<std::shared_ptr<const BodyForceField>> fields_;
 
-  // Bodies (structure of arrays).
+  // Body id -> slot and slot -> id (see the state accessors).
+  std::vector<int> slot_, id_;
+  // Bodies (structure of arrays), indexed by slot.
   std::vector<Vec3> pos_, vel_, angmom_, force_, torque_, rolling_torque_;
   std::vector<Vec3> omega_;         // angular velocity at the force evaluation, computed once per step
   std::vector<double> omega_norm_;  // |omega_|
@@ -220,7 +231,8 @@ class System {
   std::unique_ptr<Impl> impl_;
 
   double dt_ = 0, time_ = 0, skin_ = 0;
-  std::int64_t step_count_ = 0, rebuilds_ = 0;
+  std::int64_t step_count_ = 0, rebuilds_ = 0, sorts_ = 0;
+  std::int64_t last_sort_step_ = -1;  // -1: never sorted
   bool initialized_ = false, needs_rebuild_ = true;
 };
 

@@ -48,7 +48,8 @@ double flat_landing_restitution(StemResolution res, double e, double timestep) {
 TEST_CASE("a stem landing flat on many members rebounds with the set restitution", "[dem][clump]") {
   // Every member contact damps with its stiffness share of the body mass; damping each with the whole
   // mass would over-damp by sqrt(number of contacts) and a fine stem would hardly rebound.
-  for (auto res : {StemResolution::chain, StemResolution::coarse, StemResolution::medium, StemResolution::fine}) {
+  for (auto res :
+       {StemResolution::chain, StemResolution::coarse, StemResolution::medium, StemResolution::fine}) {
     for (double e : {0.321, 0.7}) {
       INFO("resolution " << to_string(res) << ", e = " << e);
       const double measured = flat_landing_restitution(res, e, 2e-7);
@@ -57,7 +58,8 @@ TEST_CASE("a stem landing flat on many members rebounds with the set restitution
   }
 }
 
-TEST_CASE("torque-free rotation of an asymmetric clump conserves energy and angular momentum", "[dem][clump]") {
+TEST_CASE("torque-free rotation of an asymmetric clump conserves energy and angular momentum",
+          "[dem][clump]") {
   PairProperties p;
   SystemSettings st;
   st.gravity = Vec3::Zero();
@@ -147,11 +149,100 @@ TEST_CASE("one and two threads give identical trajectories", "[dem][threads]") {
     s.step(4000);
     std::vector<double> state;
     for (int i = 0; i < s.num_bodies(); ++i)
-      for (int k = 0; k < 3; ++k) state.push_back(s.position(i)[k]), state.push_back(s.angular_velocity(i)[k]);
+      for (int k = 0; k < 3; ++k)
+        state.push_back(s.position(i)[k]), state.push_back(s.angular_velocity(i)[k]);
     return state;
   };
   const auto one = run(1);
   const auto two = run(2);
   REQUIRE(one.size() == two.size());
   for (size_t i = 0; i < one.size(); ++i) CHECK(one[i] == two[i]);
+}
+
+TEST_CASE("the engine's spatial order keeps ids on their bodies", "[dem][order]") {
+  // Pieces that only ever touch the floor, added top layer first so that the spatial order (z last) is
+  // not the id order: re-sorting every 10 steps must give bit-identical trajectories per id, since
+  // each body's force is then summed over its own members in the same order whatever its slot.
+  struct Outcome {
+    std::vector<Vec3> positions, spins;
+    std::int64_t sorts = 0;
+    bool members_consistent = true;
+    std::vector<int> templates_after_removal;
+  };
+  auto run = [](int sort_every) {
+    PairProperties p;
+    p.restitution = 0.3;
+    p.static_friction = 0.5;
+    p.rolling_friction = 0.05;
+    SystemSettings st;
+    st.sort_every = sort_every;
+    System s(stem_steel_table(p), st);
+    add_floor(s);
+    const int t = s.add_template(make_stem(stem_preset(StemResolution::coarse, 7e-3, 10e-3)));
+    const int ball = s.add_template(sphere_template(1.5e-3, 615.0));
+    for (int i = 0; i < 36; ++i) {
+      const Vec3 pos(0.03 * (i % 6), 0.03 * (i / 6), 0.006 + 0.002 * (35 - i));
+      const Quat q(Eigen::AngleAxisd(0.7 * i, Vec3(1, 2, 3).normalized()));
+      s.add_body(i % 3 == 0 ? ball : t, 0, pos, q, Vec3(0.05 * (i % 5), -0.03 * (i % 4), -0.2));
+    }
+    Outcome o;
+    s.step(6000);
+    for (int i = 0; i < s.num_bodies(); ++i) {
+      o.positions.push_back(s.position(i));
+      o.spins.push_back(s.angular_velocity(i));
+      for (int m = s.first_member(i); m < s.first_member(i) + s.member_count(i); ++m)
+        o.members_consistent = o.members_consistent && s.member_body(m) == i;
+    }
+    o.sorts = s.spatial_sorts();
+    s.remove_bodies([](int id) { return id % 3 == 0; });  // the balls
+    for (int i = 0; i < s.num_bodies(); ++i) o.templates_after_removal.push_back(s.template_of(i));
+    return o;
+  };
+  const Outcome sorted = run(10);
+  const Outcome unsorted = run(0);
+  CHECK(sorted.sorts > 1);
+  CHECK(unsorted.sorts == 0);
+  CHECK(sorted.members_consistent);
+  REQUIRE(sorted.positions.size() == unsorted.positions.size());
+  for (size_t i = 0; i < sorted.positions.size(); ++i) {
+    CHECK(sorted.positions[i] == unsorted.positions[i]);
+    CHECK(sorted.spins[i] == unsorted.spins[i]);
+  }
+  // Removing ids 0, 3, 6, ... (the balls) leaves the 24 stems, in id order.
+  CHECK(sorted.templates_after_removal == std::vector<int>(24, 0));
+}
+
+TEST_CASE("re-sorting a settling pile leaves its physics alone", "[dem][order]") {
+  // Here pieces touch each other, so sorting changes summation order and the pile, which is chaotic
+  // (a 1e-15 m nudge of one piece grows to 0.05 mm in 200 steps), settles differently in detail; a
+  // contact history carried with the wrong sign would instead kick the pile at every re-sort. (Measured:
+  // mean height 7.54 mm sorted against 7.46 mm unsorted after 30000 steps.)
+  auto run = [](int sort_every) {
+    PairProperties p;
+    p.restitution = 0.3;
+    p.static_friction = 0.5;
+    p.rolling_friction = 0.05;
+    SystemSettings st;
+    st.sort_every = sort_every;
+    System s(stem_steel_table(p), st);
+    add_floor(s);
+    const int t = s.add_template(make_stem(stem_preset(StemResolution::coarse, 7e-3, 10e-3)));
+    for (int i = 0; i < 36; ++i) {
+      const Vec3 pos(0.012 * (i % 3), 0.012 * ((i / 3) % 3), 0.008 + 0.012 * (3 - i / 9));
+      const Quat q(Eigen::AngleAxisd(0.7 * i, Vec3(1, 2, 3).normalized()));
+      s.add_body(t, 0, pos, q, Vec3(0.01 * (i % 5), 0, -0.2));
+    }
+    s.step(30000);
+    double z = 0;
+    for (int i = 0; i < s.num_bodies(); ++i) z += s.position(i).z() / s.num_bodies();
+    return std::make_tuple(z, s.kinetic_energy(), s.spatial_sorts());
+  };
+  const auto [z_sorted, ke_sorted, sorts] = run(10);
+  const auto [z_unsorted, ke_unsorted, none] = run(0);
+  CHECK(sorts > 1);
+  CHECK(none == 0);
+  CHECK(z_sorted == Approx(z_unsorted).epsilon(0.05));
+  // Pieces still creep apart on the open floor after 0.2 s (about 1e-4 J in both runs); a re-sort that
+  // kicked the pile 78 times would leave far more.
+  CHECK(ke_sorted < 5 * ke_unsorted);
 }
