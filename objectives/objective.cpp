@@ -168,6 +168,16 @@ Evaluation StudyObjective::gather(const Eigen::VectorXd& x,
 
 Evaluation StudyObjective::evaluate(const Eigen::VectorXd& x) { return batch({x}).front(); }
 
+std::size_t StudyObjective::new_runs_for(const std::vector<Eigen::VectorXd>& points) const {
+  std::set<RunKey> missing;
+  for (const auto& x : points)
+    for (const auto& request : runs_for(x)) {
+      const RunKey key = key_for(request);
+      if (!store_->find(key)) missing.insert(key);
+    }
+  return missing.size();
+}
+
 std::vector<Evaluation> StudyObjective::batch(const std::vector<Eigen::VectorXd>& points) {
   for (const auto& x : points) study_.space.check_inside(x);
 

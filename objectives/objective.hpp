@@ -105,6 +105,8 @@ class StudyObjective {
   // All runs of all points (deduplicated) in parallel; results in point order, independent of the
   // thread count. Points must lie inside the bounds (std::invalid_argument names the parameter).
   std::vector<Evaluation> batch(const std::vector<Eigen::VectorXd>& points);
+  // Distinct runs of these points this objective has not made yet: what batch(points) would spend.
+  std::size_t new_runs_for(const std::vector<Eigen::VectorXd>& points) const;
   double scalar(const Eigen::VectorXd& x) { return evaluate(x).scalar; }
   Eigen::VectorXd residuals(const Eigen::VectorXd& x) { return evaluate(x).residuals; }
 

@@ -31,8 +31,11 @@ class IterationRecorder : public ceres::IterationCallback {
     const auto n = static_cast<Eigen::Index>(space.free_size());
     const Eigen::VectorXd u = Eigen::Map<const Eigen::VectorXd>(unit_, n);
     const std::size_t spent = objective_.rig_runs() - runs_at_start_;
-    iterations.push_back({spent, 2.0 * summary.cost, space.clamp(space.from_unit(u))});
-    if (max_rig_runs_ > 0 && spent >= max_rig_runs_) {
+    const Eigen::VectorXd x = space.clamp(space.from_unit(u));
+    iterations.push_back({spent, 2.0 * summary.cost, x});
+    // The next iteration's trial point is new and runs every rig: stop before it would overrun.
+    const std::size_t next_point = objective_.runs_for(x).size();
+    if (max_rig_runs_ > 0 && spent + next_point > max_rig_runs_) {
       budget_hit = true;
       return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     }
@@ -95,6 +98,7 @@ CeresFitResult fit_ceres(objectives::StudyObjective& objective, const CeresFitOp
   const std::size_t evaluations_at_start = objective.evaluations();
 
   FiniteDifferenceResiduals cost(objective, options.differences);
+  if (options.max_rig_runs > 0) cost.set_run_limit(runs_at_start + options.max_rig_runs);
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
@@ -130,6 +134,8 @@ CeresFitResult fit_ceres(objectives::StudyObjective& objective, const CeresFitOp
   result.converged = summary.termination_type == ceres::CONVERGENCE;
   result.termination = summary.BriefReport();
   result.summary = summary.FullReport();
+  if (recorder.budget_hit)
+    result.termination += " Stopped: the rig-run budget would not cover another trial point.";
   result.iterations = std::move(recorder.iterations);
 
   Eigen::VectorXd r;
@@ -195,6 +201,9 @@ CeresFitResult fit_ceres(objectives::StudyObjective& objective, const CeresFitOp
       note += std::string(note.empty() ? "" : " ") + "Parameter '" +
               space.free_parameter(static_cast<std::size_t>(i)).name +
               "' is at a bound, where the covariance understates its uncertainty.";
+  if (cost.last_jacobian_stale())
+    note += std::string(note.empty() ? "" : " ") +
+            "The Jacobian is the previous iterate's: the rig-run budget did not cover one at the last point.";
   result.covariance_note = note;
 
   result.evaluations = objective.evaluations() - evaluations_at_start;

@@ -19,7 +19,9 @@ struct CeresFitOptions {
   TrustRegion trust_region = TrustRegion::levenberg_marquardt;
   FiniteDifferenceOptions differences;
   int max_iterations = 50;
-  std::size_t max_rig_runs = 0;  // new rig runs; 0 = no limit (checked after each iteration)
+  // New rig runs; 0 = no limit. Never overrun: no iteration starts whose trial point would exceed it,
+  // and a Jacobian that would is replaced by the last one (see FiniteDifferenceResiduals::set_run_limit).
+  std::size_t max_rig_runs = 0;
   double function_tolerance = 1e-10;
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-10;  // relative step size in the unit box

@@ -69,6 +69,14 @@ void FiniteDifferenceResiduals::residuals_and_jacobian(const Eigen::VectorXd& u,
   }
   std::vector<Eigen::VectorXd> natural_points;
   for (const auto& p : points) natural_points.push_back(natural(p));
+  if (run_limit_ > 0 && last_jacobian_.size() > 0 &&
+      objective_->rig_runs() + objective_->new_runs_for(natural_points) > run_limit_) {
+    r = residuals_at(u);
+    J = last_jacobian_;
+    ++stale_jacobians_;
+    last_stale_ = true;
+    return;
+  }
   const auto evaluations = objective_->batch(natural_points);
 
   r = evaluations[0].residuals;
@@ -84,6 +92,8 @@ void FiniteDifferenceResiduals::residuals_and_jacobian(const Eigen::VectorXd& u,
       J.col(i) = (r_plus - r_minus) / (c.plus - c.minus);
     }
   }
+  last_jacobian_ = J;
+  last_stale_ = false;
 }
 
 bool FiniteDifferenceResiduals::Evaluate(double const* const* parameters, double* residuals,

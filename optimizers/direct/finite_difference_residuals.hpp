@@ -29,8 +29,17 @@ class FiniteDifferenceResiduals : public ceres::CostFunction {
   // Ceres as unusable, and every later call then fails at once without running anything.
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
-  // Residuals and d residuals / d unit coordinates at u (rows: measurements).
+  // Residuals and d residuals / d unit coordinates at u (rows: measurements). A column costs only the
+  // runs of the rigs that depend on its parameter: the others' requests are those of u itself and come
+  // from the objective's store.
   void residuals_and_jacobian(const Eigen::VectorXd& u, Eigen::VectorXd& r, Eigen::MatrixXd& J) const;
+
+  // A Jacobian whose new runs would take the objective's rig_runs() above `limit` is not computed: the
+  // last computed one stands in for it (a fit that has spent its budget still gets its last step's
+  // residuals, and the solver stops there). 0 = no limit; the first Jacobian is always computed.
+  void set_run_limit(std::size_t limit) { run_limit_ = limit; }
+  std::size_t stale_jacobians() const { return stale_jacobians_; }  // times the last one stood in
+  bool last_jacobian_stale() const { return last_stale_; }
   Eigen::VectorXd residuals_at(const Eigen::VectorXd& u) const;
 
   // Unit-box step of parameter i at u (before choosing its direction).
@@ -43,7 +52,11 @@ class FiniteDifferenceResiduals : public ceres::CostFunction {
 
   objectives::StudyObjective* objective_;
   FiniteDifferenceOptions options_;
+  std::size_t run_limit_ = 0;
   mutable std::exception_ptr error_;
+  mutable Eigen::MatrixXd last_jacobian_;
+  mutable std::size_t stale_jacobians_ = 0;
+  mutable bool last_stale_ = false;
 };
 
 }  // namespace demcal::optimizers

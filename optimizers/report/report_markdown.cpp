@@ -250,6 +250,20 @@ void notes_section(const SessionResult& s, std::ostringstream& md) {
   bool any = false;
   for (const auto& r : s.strategies) {
     md << "- " << r.strategy << ": " << r.stop_reason << ". Uncertainty: " << r.uncertainty_note << "\n";
+    if (r.details.contains("start")) {
+      const auto& start = r.details["start"];
+      md << "  - start (" << start.value("kind", "?") << "):";
+      for (const auto& [name, v] : start["parameters"].items())
+        md << " " << name << " = " << fmt(v.value("value", 0.0), "%.4g") << " (" << v.value("source", "")
+           << ");";
+      md << "\n";
+    }
+    if (r.details.contains("replicates")) {
+      md << "  - replicates per point:";
+      for (const auto& [rig, n] : r.details["replicates"].items())
+        md << " " << rig << " " << n.get<int>() << ";";
+      md << "\n";
+    }
     for (const auto& w : r.warnings) {
       md << "  - warning: " << w << "\n";
       any = true;

@@ -10,6 +10,7 @@
 #include "optimizers/direct/finite_difference_residuals.hpp"
 #include "optimizers/direct/nlopt_minimizer.hpp"
 #include "optimizers/strategies/identifiability.hpp"
+#include "optimizers/strategies/physics_start.hpp"
 #include "optimizers/strategies/strategy_common.hpp"
 
 namespace demcal::optimizers {
@@ -19,10 +20,51 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kRankTolerance = 1e-6;
 
-std::size_t runs_per_point(const StudyDefinition& def) {
+// The study as the direct strategies run it: [direct] replicates replace the rigs' own.
+objectives::Study with_direct_replicates(const StudyDefinition& def, objectives::Study study) {
+  for (auto& rig : study.rigs)
+    if (auto it = def.direct.replicates.find(rig.id); it != def.direct.replicates.end())
+      rig.replicates = it->second;
+  return study;
+}
+
+std::size_t runs_per_point(const objectives::Study& study) {
   std::size_t n = 0;
-  for (const auto& r : def.study.rigs) n += static_cast<std::size_t>(r.replicates);
+  for (const auto& r : study.rigs) n += static_cast<std::size_t>(r.replicates);
   return n;
+}
+
+// New runs of a point that moves free parameter i alone: only the rigs that depend on it rerun, the
+// others' runs are the same requests as at the base point and come from the store.
+std::size_t runs_moving(const objectives::Study& study, std::size_t i) {
+  const std::string& key = study.space.free_parameter(i).key;
+  std::size_t n = 0;
+  for (const auto& r : study.rigs) {
+    const auto& keys = r.parameter_keys;
+    if (keys.empty() || std::find(keys.begin(), keys.end(), key) != keys.end())
+      n += static_cast<std::size_t>(r.replicates);
+  }
+  return n;
+}
+
+// New runs of a finite-difference Jacobian at a point whose own runs are made (one or two points per
+// parameter).
+std::size_t runs_per_jacobian(const objectives::Study& study, bool central) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < study.space.free_size(); ++i) n += (central ? 2 : 1) * runs_moving(study, i);
+  return n;
+}
+
+void record_start(const objectives::Study& study, const StartKind kind, const StartPoint& start,
+                  StrategyResult& result) {
+  nlohmann::json values = nlohmann::json::object();
+  for (std::size_t i = 0; i < study.space.free_size(); ++i)
+    values[study.space.free_parameter(i).name] = {{"value", start.x[static_cast<Eigen::Index>(i)]},
+                                                  {"source", start.sources[i]}};
+  result.details["start"] = {{"kind", to_string(kind)}, {"parameters", values}};
+  nlohmann::json replicates = nlohmann::json::object();
+  for (const auto& r : study.rigs) replicates[r.id] = r.replicates;
+  result.details["replicates"] = replicates;
 }
 
 bool all_standardised(const objectives::Study& study) {
@@ -89,8 +131,9 @@ void detach_progress(const StrategyContext& ctx) {
 
 std::size_t nlopt_planned_runs(const StudyDefinition& def) {
   const auto& o = def.nlopt.options;
-  const std::size_t per_point = runs_per_point(def);
-  const std::size_t extra = def.nlopt.local_uncertainty ? (def.study.space.free_size() + 1) * per_point : 0;
+  const objectives::Study study = with_direct_replicates(def, def.study);
+  const std::size_t per_point = runs_per_point(study);
+  const std::size_t extra = def.nlopt.local_uncertainty ? per_point + runs_per_jacobian(study, false) : 0;
   std::size_t bound = static_cast<std::size_t>(o.max_evaluations) * per_point;
   // The rig-run budget is checked after each point, so it may be overrun by one point.
   if (o.max_rig_runs > 0) bound = std::min(bound, o.max_rig_runs + per_point);
@@ -99,25 +142,30 @@ std::size_t nlopt_planned_runs(const StudyDefinition& def) {
 
 std::size_t ceres_planned_runs(const StudyDefinition& def) {
   const auto& o = def.ceres.options;
-  const std::size_t n = def.study.space.free_size();
-  const std::size_t per_point = runs_per_point(def);
+  const objectives::Study study = with_direct_replicates(def, def.study);
+  const std::size_t per_point = runs_per_point(study);
   const std::size_t per_jacobian =
-      (o.differences.scheme == DifferenceScheme::central ? 2 * n + 1 : n + 1) * per_point;
-  // The first Jacobian, then a trial point and a Jacobian per iteration.
-  std::size_t bound = per_jacobian + static_cast<std::size_t>(o.max_iterations) * (per_jacobian + per_point);
-  if (o.max_rig_runs > 0) bound = std::min(bound, o.max_rig_runs + per_jacobian);
+      runs_per_jacobian(study, o.differences.scheme == DifferenceScheme::central);
+  // The start and its Jacobian, then a trial point and a Jacobian per iteration.
+  std::size_t bound =
+      per_point + per_jacobian + static_cast<std::size_t>(o.max_iterations) * (per_jacobian + per_point);
+  if (o.max_rig_runs > 0) bound = std::min(bound, o.max_rig_runs);  // fit_ceres never overruns it
   return bound;
 }
 
 StrategyResult run_nlopt_strategy(const StrategyContext& ctx, const std::string& algorithm) {
   const auto started = std::chrono::steady_clock::now();
-  objectives::StudyObjective objective(ctx.study, ctx.ledger.run_function(),
+  const objectives::Study study = with_direct_replicates(ctx.definition, ctx.study);
+  const StartKind start_kind = ctx.definition.nlopt.start.value_or(ctx.definition.direct.start);
+  const StartPoint start = direct_start(ctx.definition, study, start_kind, ctx.definition.nlopt.start_values);
+  objectives::StudyObjective objective(study, ctx.ledger.run_function(),
                                        ctx.ledger.objective_options(ctx.threads));
   attach_progress(ctx, objective, nlopt_planned_runs(ctx.definition));
   if (ctx.progress) ctx.progress->set_stage("minimising");
 
   NloptOptions options = ctx.definition.nlopt.options;
   options.algorithm = algorithm;
+  options.x0 = start.x;
   const NloptResult r = minimize_nlopt(objective, options);
 
   StrategyResult result;
@@ -126,7 +174,8 @@ StrategyResult run_nlopt_strategy(const StrategyContext& ctx, const std::string&
   result.stop_reason = r.stop_reason;
   result.details = {
       {"result_code", r.result_code}, {"objective_evaluations", r.evaluations}, {"success", r.success}};
-  const auto& space = ctx.study.space;
+  record_start(study, start_kind, start, result);
+  const auto& space = study.space;
 
   if (ctx.definition.nlopt.local_uncertainty) {
     if (ctx.progress) ctx.progress->set_stage("Jacobian at the optimum");
@@ -138,7 +187,7 @@ StrategyResult run_nlopt_strategy(const StrategyContext& ctx, const std::string&
     fd.residuals_and_jacobian(space.to_unit(r.x), residuals, J_unit);
     result.identifiability = assess_identifiability(J_unit, space, kRankTolerance);
     result.uncertainty_note =
-        jacobian_uncertainty(ctx.study, J_unit, residuals, result.identifiability, result.uncertainty);
+        jacobian_uncertainty(study, J_unit, residuals, result.identifiability, result.uncertainty);
   } else {
     for (std::size_t i = 0; i < space.free_size(); ++i)
       result.uncertainty[space.free_parameter(i).name] = kNaN;
@@ -148,7 +197,7 @@ StrategyResult run_nlopt_strategy(const StrategyContext& ctx, const std::string&
   }
   result.history = history_of(objective);
   detach_progress(ctx);
-  record_evaluation(ctx.study, objective.evaluate(r.x), result);  // stored: costs no run
+  record_evaluation(study, objective.evaluate(r.x), result);  // stored: costs no run
   record_cost(ctx.ledger, result);
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return result;
@@ -156,15 +205,19 @@ StrategyResult run_nlopt_strategy(const StrategyContext& ctx, const std::string&
 
 StrategyResult run_ceres_strategy(const StrategyContext& ctx) {
   const auto started = std::chrono::steady_clock::now();
-  objectives::StudyObjective objective(ctx.study, ctx.ledger.run_function(),
+  const objectives::Study study = with_direct_replicates(ctx.definition, ctx.study);
+  const StartKind start_kind = ctx.definition.ceres.start.value_or(ctx.definition.direct.start);
+  const StartPoint start = direct_start(ctx.definition, study, start_kind, ctx.definition.ceres.start_values);
+  objectives::StudyObjective objective(study, ctx.ledger.run_function(),
                                        ctx.ledger.objective_options(ctx.threads));
   attach_progress(ctx, objective, ceres_planned_runs(ctx.definition));
   if (ctx.progress) ctx.progress->set_stage("least squares");
 
   CeresFitOptions options = ctx.definition.ceres.options;
   options.rank_tolerance = kRankTolerance;
+  options.x0 = start.x;
   const CeresFitResult r = fit_ceres(objective, options);
-  const auto& space = ctx.study.space;
+  const auto& space = study.space;
 
   StrategyResult result;
   result.strategy = "ceres";
@@ -190,9 +243,10 @@ StrategyResult run_ceres_strategy(const StrategyContext& ctx) {
                     {"objective_evaluations", r.evaluations},
                     {"iterations", iterations},
                     {"summary", r.termination}};
+  record_start(study, start_kind, start, result);
   result.history = history_of(objective);
   detach_progress(ctx);
-  record_evaluation(ctx.study, objective.evaluate(r.x), result);  // stored: costs no run
+  record_evaluation(study, objective.evaluate(r.x), result);  // stored: costs no run
   record_cost(ctx.ledger, result);
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return result;

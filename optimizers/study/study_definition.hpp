@@ -67,8 +67,24 @@ struct PaperSettings {
   bool verify = true;  // run every rig at the final pick
 };
 
+// Where the direct strategies start: the closed-form inverses of the single-piece rigs and the repose
+// angle (physics_start.hpp), or the centre of the parameter box.
+enum class StartKind { physics, centre };
+
+// [direct]: settings shared by the NLopt and Ceres strategies.
+struct DirectSettings {
+  StartKind start = StartKind::physics;
+  // Rig id -> replicates per point for the direct strategies only (the paper path and a twin's truth
+  // runs keep [rigs.<id>] replicates). With common random numbers a replicate of the roll rig, and of
+  // the slide rig at most frictions, repeats the first one to the last digit, so more of them add cost
+  // and no information.
+  std::map<std::string, int> replicates;
+};
+
 struct NloptSettings {
-  NloptOptions options;
+  NloptOptions options;                   // options.x0 is filled by the strategy from the two below
+  std::optional<StartKind> start;         // overrides [direct] start
+  objectives::ParameterMap start_values;  // named values that replace the start's
   // Finite-difference Jacobian at the optimum for an uncertainty and identifiability estimate; costs
   // one objective point per parameter.
   bool local_uncertainty = true;
@@ -76,7 +92,9 @@ struct NloptSettings {
 };
 
 struct CeresSettings {
-  CeresFitOptions options;
+  CeresFitOptions options;                // options.x0 is filled by the strategy from the two below
+  std::optional<StartKind> start;         // overrides [direct] start
+  objectives::ParameterMap start_values;  // named values that replace the start's
 };
 
 struct TwinSettings {
@@ -96,6 +114,7 @@ struct StudyDefinition {
   std::size_t max_rig_runs = 0;                            // per direct strategy; 0 = no limit
   std::vector<std::string> strategies;                     // default list for `compare`
   PaperSettings paper;
+  DirectSettings direct;
   NloptSettings nlopt;
   CeresSettings ceres;
   std::optional<TwinSettings> twin;

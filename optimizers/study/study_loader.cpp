@@ -387,17 +387,45 @@ CcdSettings read_ccd(const Config& cfg) {
   return c;
 }
 
-std::optional<Eigen::VectorXd> read_start(const Config& cfg, const std::string& key,
-                                          const objectives::ParameterSpace& space) {
-  if (!cfg.has(key)) return std::nullopt;
-  Eigen::VectorXd x = space.centre();
+StartKind parse_start_kind(const Config& cfg, const std::string& key) {
+  return cfg.get_choice(key, {"physics", "centre"}) == "physics" ? StartKind::physics : StartKind::centre;
+}
+
+// `<table>.start` is either a start kind ("physics" or "centre") or a table of named start values that
+// replace the [direct] start's value of those parameters.
+void read_start(const Config& cfg, const std::string& table, const objectives::ParameterSpace& space,
+                std::optional<StartKind>& kind, objectives::ParameterMap& values) {
+  const std::string key = join(table, "start");
+  if (!cfg.has(key)) return;
+  const auto tables = cfg.subtable_keys(table);
+  if (std::find(tables.begin(), tables.end(), "start") == tables.end()) {
+    kind = parse_start_kind(cfg, key);
+    return;
+  }
   for (std::size_t i = 0; i < space.free_size(); ++i) {
     const auto& p = space.free_parameter(i);
-    x[static_cast<Eigen::Index>(i)] =
-        cfg.get_double(join(key, p.name), x[static_cast<Eigen::Index>(i)],
-                       Range{p.lower, p.upper, "a start inside the bounds of '" + p.name + "'"});
+    const std::string name_key = join(key, p.name);
+    if (cfg.has(name_key))
+      values[p.name] =
+          cfg.get_double(name_key, Range{p.lower, p.upper, "a start inside the bounds of '" + p.name + "'"});
   }
-  return x;
+}
+
+DirectSettings read_direct(const Config& cfg, const StudyDefinition& def) {
+  DirectSettings s;
+  if (cfg.has("direct.start")) s.start = parse_start_kind(cfg, "direct.start");
+  const std::string key = "direct.replicates";
+  if (cfg.has(key)) {
+    cfg.mark_used(key);
+    for (const auto& id : cfg.children(key)) {
+      const std::string rig_key = join(key, id);
+      bool known = false;
+      for (const auto& r : def.study.rigs) known = known || r.id == id;
+      if (!known) fail(cfg, rig_key, "'" + id + "' is not a rig of the study");
+      s.replicates[id] = static_cast<int>(cfg.get_int(rig_key, Range{1, 999, "a replicate count"}));
+    }
+  }
+  return s;
 }
 
 NloptSettings read_nlopt(const Config& cfg, const StudyDefinition& def) {
@@ -430,7 +458,7 @@ NloptSettings read_nlopt(const Config& cfg, const StudyDefinition& def) {
   o.population = static_cast<int>(cfg.get_int(join(b, "population"), 0, Range{0, 1e6, "a population size"}));
   o.random_seed =
       static_cast<std::uint64_t>(cfg.get_int(join(b, "random_seed"), 1, Range{0, 9.2e18, "a seed"}));
-  o.x0 = read_start(cfg, join(b, "start"), def.study.space);
+  read_start(cfg, b, def.study.space, s.start, s.start_values);
   s.local_uncertainty = cfg.get_bool(join(b, "local_uncertainty"), s.local_uncertainty);
   s.fd_step =
       cfg.get_double(join(b, "fd_step"), s.fd_step, Range{1e-6, 0.5, "a step as a fraction of the range"});
@@ -457,7 +485,7 @@ CeresSettings read_ceres(const Config& cfg, const StudyDefinition& def) {
   o.function_tolerance = cfg.get_double(join(b, "function_tolerance"), 1e-6, Range{0, 1, "a tolerance"});
   o.gradient_tolerance = cfg.get_double(join(b, "gradient_tolerance"), 1e-10, Range{0, 1, "a tolerance"});
   o.parameter_tolerance = cfg.get_double(join(b, "parameter_tolerance"), 1e-4, Range{0, 1, "a tolerance"});
-  o.x0 = read_start(cfg, join(b, "start"), def.study.space);
+  read_start(cfg, b, def.study.space, s.start, s.start_values);
   return s;
 }
 
@@ -518,6 +546,7 @@ StudyDefinition parse_study(const Config& cfg, const std::filesystem::path& file
   def.paper.sweeps = read_sweeps(cfg, def);
   def.paper.steepest_ascent = read_steepest_ascent(cfg, def);
   def.paper.ccd = read_ccd(cfg);
+  def.direct = read_direct(cfg, def);
   def.nlopt = read_nlopt(cfg, def);
   def.ceres = read_ceres(cfg, def);
   if (twin) def.twin = read_twin(cfg, def.study.space);

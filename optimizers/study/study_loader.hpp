@@ -19,12 +19,16 @@
 //                  [paper.sweep_defaults] degree, replicates, uncalibrated_value, hold (every sweep);
 //                  [paper.steepest_ascent] rig, observable, parameters, start, step, steps, replicates;
 //                  [paper.ccd] centre_points, alpha, replicates, model, grid_points
+//   [direct]       start = "physics" | "centre" (where NLopt and Ceres start; default physics: the
+//                  closed-form inverses of the measurements, physics_start.hpp), replicates = {rig = n}
+//                  (replicates per point for the direct strategies only)
 //   [nlopt]        algorithm, local_algorithm, max_evaluations, max_rig_runs, xtol_abs, xtol_rel,
 //                  ftol_abs, ftol_rel, initial_step, stopval (stop once the error is below it),
 //                  population, random_seed, local_uncertainty, fd_step,
-//                  start = {name = value}
+//                  start = "physics" | "centre" | {name = value} (values replace the start's)
 //   [ceres]        max_iterations, max_rig_runs, fd_step, fd_scheme, trust_region,
-//                  function_tolerance, gradient_tolerance, parameter_tolerance, start = {name = value}
+//                  function_tolerance, gradient_tolerance, parameter_tolerance,
+//                  start = "physics" | "centre" | {name = value}
 //   [truth]        name = value for every free parameter: makes the study a twin study
 //   [twin]         seed, noise_scale
 //

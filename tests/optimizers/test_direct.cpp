@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <map>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -8,6 +10,7 @@
 #include "optimizers/direct/ceres_fit.hpp"
 #include "optimizers/direct/jacobian_rank.hpp"
 #include "optimizers/direct/nlopt_minimizer.hpp"
+#include "optimizers/strategies/direct_strategy.hpp"
 
 using namespace demcal::objectives;
 using namespace demcal::optimizers;
@@ -250,4 +253,96 @@ TEST_CASE("the SVD rank check finds the unseen direction of a product", "[ceres]
   REQUIRE(rank.null_directions.cols() == 1);
   const Eigen::Vector2d expected = Eigen::Vector2d(a, -b).normalized();
   CHECK(std::abs(rank.null_directions.col(0).dot(expected)) == Approx(1.0).epsilon(1e-12));
+}
+
+namespace {
+
+// Three rigs of two parameters: "ra" sees only a, "rb" only b, "rab" both (it declares no keys).
+// Each rig counts its runs.
+struct CountingRigs {
+  std::map<std::string, int> runs;
+  Observables operator()(const RunRequest& r) {
+    ++runs[r.rig];
+    const double a = r.parameters.count("k.a") ? r.parameters.at("k.a") : 0.0;
+    const double b = r.parameters.count("k.b") ? r.parameters.at("k.b") : 0.0;
+    if (r.rig == "ra") return {{"y", 3.0 * a}};
+    if (r.rig == "rb") return {{"y", -2.0 * b}};
+    return {{"y", a + 5.0 * b}};
+  }
+};
+
+Study sparse_study() {
+  Study s;
+  s.space.add({"a", "k.a", 0.0, 1.0, std::nullopt, std::nullopt, std::nullopt});
+  s.space.add({"b", "k.b", 0.0, 2.0, std::nullopt, std::nullopt, std::nullopt});
+  s.rigs = {{"ra", 2, {"k.a"}}, {"rb", 3, {"k.b"}}, {"rab", 1, {}}};
+  s.measurements = {{"ra", "y", 1.0, 0.0, ErrorKind::absolute, 1.0},
+                    {"rb", "y", 1.0, 0.0, ErrorKind::absolute, 1.0},
+                    {"rab", "y", 1.0, 0.0, ErrorKind::absolute, 1.0}};
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("a finite-difference Jacobian reruns only the rigs that depend on the moved parameter", "[ceres]") {
+  auto rigs = std::make_shared<CountingRigs>();
+  StudyObjective objective(
+      sparse_study(), [rigs](const RunRequest& r) { return (*rigs)(r); }, one_thread());
+  FiniteDifferenceResiduals fd(objective, {});
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J;
+  fd.residuals_and_jacobian(Eigen::Vector2d(0.3, 0.4), r, J);
+
+  // Base point: 2 + 3 + 1 runs. Moving a reruns ra (2) and rab (1); moving b reruns rb (3) and rab (1).
+  // A dense count would be 3 points x 6 runs = 18.
+  CHECK(rigs->runs["ra"] == 4);
+  CHECK(rigs->runs["rb"] == 6);
+  CHECK(rigs->runs["rab"] == 3);
+  CHECK(objective.rig_runs() == 13);
+  // The structural zeros are exact (the reused runs are the same runs), the rest the slopes in the unit
+  // box (b spans 2).
+  CHECK(J(0, 1) == 0.0);
+  CHECK(J(1, 0) == 0.0);
+  CHECK(J(0, 0) == Approx(3.0));
+  CHECK(J(1, 1) == Approx(-4.0));
+  CHECK(J(2, 0) == Approx(1.0));
+  CHECK(J(2, 1) == Approx(10.0));
+
+  // A second Jacobian at the same point runs nothing.
+  fd.residuals_and_jacobian(Eigen::Vector2d(0.3, 0.4), r, J);
+  CHECK(objective.rig_runs() == 13);
+}
+
+TEST_CASE("the planned rig runs of the direct strategies count only the rigs a Jacobian column reruns",
+          "[ceres]") {
+  StudyDefinition def;
+  def.study = sparse_study();
+  def.direct.replicates["rb"] = 1;  // the direct strategies' own replicate count
+  def.ceres.options.max_iterations = 1;
+  // A point: 2 + 1 + 1 = 4 runs; a Jacobian: a reruns ra and rab (3), b reruns rb and rab (2). The
+  // start and its Jacobian, then one trial point and its Jacobian.
+  CHECK(ceres_planned_runs(def) == 4 + 5 + (4 + 5));
+  def.nlopt.options.max_evaluations = 10;
+  def.nlopt.local_uncertainty = false;
+  CHECK(nlopt_planned_runs(def) == 40);
+  def.nlopt.local_uncertainty = true;
+  CHECK(nlopt_planned_runs(def) == 40 + 4 + 5);
+}
+
+TEST_CASE("Ceres never overruns its rig-run budget", "[ceres]") {
+  // A point costs 2 runs, a Jacobian 4 (both rigs depend on both parameters). Budget 9: the start and
+  // its Jacobian (6), one trial point (8); the Jacobian there would take 12, so the start's stands in,
+  // and no further trial point fits.
+  StudyObjective objective(exact_study(), analytic_rigs, one_thread());
+  CeresFitOptions options;
+  options.max_iterations = 50;
+  options.max_rig_runs = 9;
+  options.x0 = Eigen::Vector2d(0.3, 0.8);
+  const CeresFitResult r = fit_ceres(objective, options);
+  CHECK(r.rig_runs == 8);
+  CHECK(objective.rig_runs() == 8);
+  CHECK(r.termination.find("budget") != std::string::npos);
+  CHECK(r.covariance_note.find("previous iterate") != std::string::npos);
+  // The one step it could afford still moved towards the truth.
+  CHECK(std::abs(r.x[0] - kTrueE) < std::abs(0.3 - kTrueE));
 }
