@@ -121,6 +121,10 @@ CeresFitResult fit_ceres(objectives::StudyObjective& objective, const CeresFitOp
   solver_options.logging_type = options.progress_to_stdout ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   solver_options.minimizer_progress_to_stdout = options.progress_to_stdout;
   solver_options.update_state_every_iteration = true;  // lets the recorder read the current point
+  // With bounds, Ceres runs a projected Armijo line search along every step before it evaluates the
+  // candidate, and its cubic interpolation asks for gradients: each backtracking point would cost a
+  // point of rig runs and a Jacobian. The trust region alone controls the step here.
+  solver_options.max_num_line_search_step_size_iterations = 0;
   IterationRecorder recorder(objective, cost, u.data(), runs_at_start, options.max_rig_runs);
   solver_options.callbacks.push_back(&recorder);
 

@@ -3,6 +3,7 @@
 #include <map>
 #include <memory>
 #include <random>
+#include <regex>
 #include <stdexcept>
 #include <string>
 
@@ -345,4 +346,26 @@ TEST_CASE("Ceres never overruns its rig-run budget", "[ceres]") {
   CHECK(r.covariance_note.find("previous iterate") != std::string::npos);
   // The one step it could afford still moved towards the truth.
   CHECK(std::abs(r.x[0] - kTrueE) < std::abs(0.3 - kTrueE));
+}
+
+TEST_CASE("Ceres takes no line-search steps, which would each cost a point of rig runs", "[ceres]") {
+  // From far off the bounded problem needs rejected and accepted steps; Ceres' projected line search
+  // (on by default for bounded problems) would add points between them.
+  StudyObjective objective(exact_study(), analytic_rigs, one_thread());
+  CeresFitOptions options;
+  options.max_iterations = 50;
+  options.x0 = Eigen::Vector2d(0.1, 0.1);
+  const CeresFitResult r = fit_ceres(objective, options);
+  require_near_truth(r.x, 1e-3);
+  CHECK(std::regex_search(r.summary, std::regex("Line search steps +0\\n")));
+  std::smatch successful, unsuccessful;
+  REQUIRE(std::regex_search(r.summary, successful, std::regex("Successful steps +([0-9]+)")));
+  REQUIRE(std::regex_search(r.summary, unsuccessful, std::regex("Unsuccessful steps +([0-9]+)")));
+  // Every iteration evaluates one candidate; the start and every accepted point one Jacobian batch of
+  // three points (the point and two differences); the result's Jacobian and the covariance at most
+  // two more batches (their runs are reused). A line search would add points beyond this.
+  const std::size_t accepted = std::stoul(successful[1]), rejected = std::stoul(unsuccessful[1]);
+  CHECK(accepted > 3);
+  CHECK(rejected > 0);
+  CHECK(objective.evaluations() <= 3 * (accepted + 1) + (accepted + rejected) + 3 + 3);
 }
