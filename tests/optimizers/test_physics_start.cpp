@@ -8,11 +8,15 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
 #include <string>
 
 #include "experiments/config.hpp"
 #include "optimizers/direct/closed_form_inverses.hpp"
 #include "optimizers/strategies/physics_start.hpp"
+#include "optimizers/strategies/study_session.hpp"
 #include "optimizers/study/study_loader.hpp"
 
 using namespace demcal::optimizers;
@@ -229,4 +233,69 @@ TEST_CASE("[direct] start and replicates are checked, naming the file and the ke
   const StudyDefinition def = load_study(good);
   CHECK(def.direct.start == StartKind::centre);
   CHECK(def.direct.replicates.at("roll") == 1);
+}
+
+TEST_CASE("the direct strategies start at the physics start and run their own replicates",
+          "[physics_start]") {
+  TempDir dir;
+  write_rigs(dir);
+  const double e = 0.321, mu = 0.589, mur = 0.078;
+  // The repose "rig" below gives atan(mu2) + 100 mur2 degrees; the measurement is made at mu2 = 0.3,
+  // mur2 = 0.03, so the physics start (mu2 = tan(angle)) overestimates mu2, as a real heap would.
+  const double repose = sliding_deg(0.3) + 3.0;
+  const auto file = dir.write(
+      "study.toml", study_text(rebound_mm(e, 0.5), sliding_deg(mu), rolling_mm(mur, 25.0, 0.04), repose, R"(
+[nlopt]
+max_evaluations = 1
+local_uncertainty = false
+[direct]
+replicates = {drop = 1}
+)"));
+  // Three replicates everywhere unless [direct] says otherwise.
+  std::string text;
+  {
+    std::ifstream in(file);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  for (const char* rig : {"drop", "slide", "roll", "repose"}) {
+    const std::string from = std::string("config = \"") + rig + ".toml\"\n";
+    text.replace(text.find(from), from.size(), from + "replicates = 3\n");
+  }
+  dir.write("study.toml", text);
+  const StudyDefinition def = load_study(file);
+
+  std::mutex mutex;
+  std::map<std::string, std::set<std::uint64_t>> seeds;
+  SessionOptions options;
+  options.threads = 1;
+  options.run = [&](const demcal::objectives::RunRequest& r) -> demcal::objectives::Observables {
+    {
+      std::lock_guard lock(mutex);
+      seeds[r.rig].insert(r.seed);
+    }
+    const auto& p = r.parameters;
+    if (r.rig == "drop")
+      return {{"rebound_height_mm", rebound_mm(p.at("contact.stem-steel.restitution"), 0.5)}};
+    if (r.rig == "slide")
+      return {{"sliding_angle_deg", sliding_deg(p.at("contact.steel-stem.static_friction"))}};
+    if (r.rig == "roll")
+      return {{"rolling_distance_mm", rolling_mm(p.at("contact.stem-steel.rolling_friction"), 25.0, 0.04)}};
+    return {{"repose_angle_deg", sliding_deg(p.at("contact.stem-stem.static_friction")) +
+                                     100.0 * p.at("contact.stem-stem.rolling_friction")}};
+  };
+  const SessionResult s = run_session(def, parse_strategy_list("nlopt:LN_BOBYQA", def), options);
+  const StrategyResult& r = s.strategies.at(0);
+  // One evaluation: the start itself, with the stem-steel parameters already at the truth.
+  CHECK(r.details["start"]["kind"] == "physics");
+  CHECK(r.parameters.at("e1") == Approx(e).margin(1e-5));
+  CHECK(r.parameters.at("mu1") == Approx(mu).margin(1e-5));
+  CHECK(r.parameters.at("mur1") == Approx(mur).margin(1e-5));
+  CHECK(r.parameters.at("mu2") == Approx(std::tan(repose / kDeg)).margin(1e-5));
+  CHECK(r.observables[0].rel_error == Approx(0.0).margin(1e-6));
+  CHECK(r.observables[3].rel_error > 0.05);  // the centre's mur2 = 0.0625 and the high mu2 overshoot
+  // The drop ran one replicate per point, the others the three of [rigs].
+  CHECK(seeds["drop"].size() == 1);
+  CHECK(seeds["slide"].size() == 3);
+  CHECK(r.details["replicates"]["drop"] == 1);
+  CHECK(r.rig_runs == 1 + 3 + 3 + 3);
 }
