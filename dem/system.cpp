@@ -63,6 +63,7 @@ DEMCAL_ALWAYS_INLINE inline Vec3 world_inverse_inertia_times(const Mat3& r, cons
 struct System::Impl {
   using PairGeometry = System::PairGeometry;
   using PairSide = System::PairSide;
+  using BodySums = System::BodySums;
   using Kernel = void (*)(System&);
   Kernel pair_kernel = nullptr;
   Kernel body_kernel = nullptr;
@@ -111,6 +112,7 @@ struct System::Impl {
     int nm;
     double dt;
     RollingArm arm_mode;
+    bool serial;  // one thread: add into body_sums_ instead of writing pair_side_
   };
 
   // Force of one touching pair; `share` is its stiffness share of the body-pair mass. Writes what the
@@ -145,13 +147,29 @@ struct System::Impl {
     const Impl& impl = *s.impl_;
     Law::compute(in, pr.history, out, [&impl](double e) { return impl.damping_of(e); });
     const Vec3 fb = -out.force_on_a;
-    PairSide& sa = const_cast<System&>(s).pair_side_[2 * static_cast<size_t>(p)];
-    PairSide& sb = const_cast<System&>(s).pair_side_[2 * static_cast<size_t>(p) + 1];
+    const Vec3 torque_a = arm_a.cross(out.force_on_a) + out.elastic_rolling_torque_a;
+    const Vec3 torque_b = arm_b.cross(fb) + (-out.elastic_rolling_torque_a);
+    System& ms = const_cast<System&>(s);
+    if (cx.serial) {
+      BodySums& sa = ms.body_sums_[ba];
+      sa.force += out.force_on_a;
+      sa.torque += torque_a;
+      sa.rolling += out.rolling_torque_a;
+      ++sa.contacts;
+      BodySums& sb = ms.body_sums_[bb];
+      sb.force += fb;
+      sb.torque += torque_b;
+      sb.rolling += out.rolling_torque_b;
+      ++sb.contacts;
+      return;
+    }
+    PairSide& sa = ms.pair_side_[2 * static_cast<size_t>(p)];
+    PairSide& sb = ms.pair_side_[2 * static_cast<size_t>(p) + 1];
     sa.force = out.force_on_a;
-    sa.torque = arm_a.cross(out.force_on_a) + out.elastic_rolling_torque_a;
+    sa.torque = torque_a;
     sa.rolling = out.rolling_torque_a;
     sb.force = fb;
-    sb.torque = arm_b.cross(fb) + (-out.elastic_rolling_torque_a);
+    sb.torque = torque_b;
     sb.rolling = out.rolling_torque_b;
   }
 
@@ -193,7 +211,9 @@ struct System::Impl {
   template <class Law>
   static void pair_forces(System& s) {
     const int ng = static_cast<int>(s.group_start_.size()) - 1;
-    const PairContext cx{&s, s.materials_.size(), s.dt_, s.settings_.rolling_arm};
+    const bool serial = s.settings_.threads <= 1;
+    const PairContext cx{&s, s.materials_.size(), s.dt_, s.settings_.rolling_arm, serial};
+    if (serial) s.body_sums_.assign(s.pos_.size(), BodySums{});
 #pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if (s.settings_.threads > 1)
     for (int g = 0; g < ng; ++g) pair_group<Law>(cx, s, s.group_start_[g], s.group_start_[g + 1]);
   }
@@ -204,6 +224,14 @@ struct System::Impl {
     s.torque_[i].setZero();
     s.rolling_torque_[i].setZero();
     for (const auto& field : s.fields_) field->apply(s.id_[i], s, s.force_[i], s.torque_[i]);
+    if (s.settings_.threads <= 1) {  // summed by the pair loop (see body_sums_)
+      const BodySums& sums = s.body_sums_[i];
+      s.force_[i] += sums.force;
+      s.torque_[i] += sums.torque;
+      s.rolling_torque_[i] += sums.rolling;
+      s.b_contacts_[i] = sums.contacts;
+      return;
+    }
     Vec3 f = Vec3::Zero(), t = Vec3::Zero(), tr = Vec3::Zero();
     int contacts = 0;
     for (int k = s.body_pair_start_[i]; k < s.body_pair_start_[i + 1]; ++k) {

@@ -202,6 +202,13 @@ class System {
     Vec3 force, torque, rolling;
   };
   std::vector<PairSide> pair_side_;
+  // On one thread the pair loop adds each side straight into its body's sums instead, in the same
+  // order as the gather (pair index), so both paths give the same bits without the round trip.
+  struct BodySums {
+    Vec3 force{0, 0, 0}, torque{0, 0, 0}, rolling{0, 0, 0};
+    int contacts = 0;
+  };
+  std::vector<BodySums> body_sums_;
   std::vector<char> pair_touch_;  // pair overlaps in the last force evaluation
   // Scratch for body pairs with several member pairs (clumps), which need all stiffnesses first.
   struct PairGeometry {

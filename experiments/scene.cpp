@@ -63,6 +63,11 @@ dem::SystemSettings read_engine(const Config& cfg, int threads) {
       cfg.get_double("engine.timestep", 0.0, Range{0.0, 1.0, "a time step in s (0 = from Rayleigh)"});
   s.force_timestep = cfg.get_bool("engine.force_timestep", false);
   s.skin = cfg.get_double("engine.skin", 0.0, Range{0.0, 1.0, "a skin distance in m (0 = auto)"});
+  const std::int64_t sort_every = cfg.get_int("engine.sort_every", 1000);
+  if (sort_every < 0 || sort_every > 1000000000)
+    throw ConfigError(cfg.origin() +
+                      ": engine.sort_every: expected steps between spatial re-sorts, >= 0 (0 = never)");
+  s.sort_every = static_cast<int>(sort_every);
   const std::string rolling = cfg.get_choice(
       "engine.rolling_model", {"constant_torque", "elastic_plastic", "none"}, "constant_torque");
   s.rolling = rolling == "none"              ? dem::RollingModel::kNone
