@@ -31,22 +31,8 @@ int run(const std::vector<std::string>& args) {
       "vtk", po::value(&vtk_dir), "write ParaView snapshots under this directory");
   po::variables_map vm;
   if (const auto exit_code = demcal::app::parse_rig_arguments(args, opts, config_path, vm)) return *exit_code;
-  ex::Config cfg = ex::Config::load(config_path);
-  for (const std::string& s : sets) {
-    const auto eq = s.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw std::invalid_argument("--set '" + s + "': expected key=value");
-    cfg.set(s.substr(0, eq), s.substr(eq + 1));
-  }
   // Run-level keys live at the top of the config and are read here, not by the rig.
-  if (!vm.count("replicates"))
-    replicates = static_cast<int>(cfg.get_int("replicates", 1, ex::Range{1, 1e6, "a count >= 1"}));
-  else
-    cfg.mark_used("replicates");
-  if (!vm.count("seed"))
-    seed = static_cast<std::uint64_t>(cfg.get_int("seed", 1, ex::Range{0, 9.2e18, "a seed >= 0"}));
-  else
-    cfg.mark_used("seed");
+  ex::Config cfg = demcal::app::load_rig_config(config_path, sets, vm, replicates, seed);
   const std::string rig = ex::rig_name(cfg);
   std::cerr << "demcal run: " << rig << ", " << replicates << " replicate(s), seed " << seed << "\n";
   const auto t0 = std::chrono::steady_clock::now();

@@ -159,21 +159,7 @@ int run(const std::vector<std::string>& args) {
   std::vector<double> reference;
   if (vm.count("reference")) reference = parse_reference(reference_text);
 
-  ex::Config cfg = ex::Config::load(config_path);
-  for (const std::string& s : sets) {
-    const auto eq = s.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw std::invalid_argument("--set '" + s + "': expected key=value");
-    cfg.set(s.substr(0, eq), s.substr(eq + 1));
-  }
-  if (!vm.count("replicates"))
-    replicates = static_cast<int>(cfg.get_int("replicates", 1, ex::Range{1, 1e6, "a count >= 1"}));
-  else
-    cfg.mark_used("replicates");
-  if (!vm.count("seed"))
-    seed = static_cast<std::uint64_t>(cfg.get_int("seed", 1, ex::Range{0, 9.2e18, "a seed >= 0"}));
-  else
-    cfg.mark_used("seed");
+  ex::Config cfg = demcal::app::load_rig_config(config_path, sets, vm, replicates, seed);
   if (replicates < 1) throw std::invalid_argument("--replicates must be at least 1");
 
   ex::SweepSettings settings;

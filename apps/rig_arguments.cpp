@@ -1,6 +1,7 @@
 #include "apps/rig_arguments.hpp"
 
 #include <iostream>
+#include <stdexcept>
 
 #include "experiments/rig.hpp"
 
@@ -24,6 +25,27 @@ std::optional<int> parse_rig_arguments(const std::vector<std::string>& args,
   for (const auto& name : experiments::rig_names()) std::cout << name << " ";
   std::cout << "\n";
   return vm.count("help") ? 0 : 1;
+}
+
+experiments::Config load_rig_config(const std::string& path, const std::vector<std::string>& sets,
+                                    const po::variables_map& vm, int& replicates, std::uint64_t& seed) {
+  namespace ex = experiments;
+  ex::Config cfg = ex::Config::load(path);
+  for (const std::string& s : sets) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw std::invalid_argument("--set '" + s + "': expected key=value");
+    cfg.set(s.substr(0, eq), s.substr(eq + 1));
+  }
+  if (!vm.count("replicates"))
+    replicates = static_cast<int>(cfg.get_int("replicates", 1, ex::Range{1, 1e6, "a count >= 1"}));
+  else
+    cfg.mark_used("replicates");
+  if (!vm.count("seed"))
+    seed = static_cast<std::uint64_t>(cfg.get_int("seed", 1, ex::Range{0, 9.2e18, "a seed >= 0"}));
+  else
+    cfg.mark_used("seed");
+  return cfg;
 }
 
 }  // namespace demcal::app

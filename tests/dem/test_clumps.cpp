@@ -2,6 +2,7 @@
 // rolling distance under constant-torque resistance, torque-free rotation, determinism across threads.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <memory>
 
 #include "dem/stem_model.hpp"
 #include "physics_fixtures.hpp"
@@ -10,6 +11,21 @@ using namespace demcal::dem;
 using namespace demcal::dem::testing;
 
 namespace {
+
+// The scene of the pile tests (threads, spatial order): stems on a steel floor at e = 0.3, mu_s = 0.5,
+// mu_r = 0.05, with the coarse 10 mm stem as template kPileStem; the test adds the bodies.
+constexpr int kPileStem = 0;
+std::unique_ptr<System> pile_on_floor(const SystemSettings& st) {
+  PairProperties p;
+  p.restitution = 0.3;
+  p.static_friction = 0.5;
+  p.rolling_friction = 0.05;
+  auto s = std::make_unique<System>(stem_steel_table(p), st);
+  add_floor(*s);
+  const int t = s->add_template(make_stem(stem_preset(StemResolution::coarse, 7e-3, 10e-3)));
+  REQUIRE(t == kPileStem);
+  return s;
+}
 
 // Horizontal stem piece (axis along world x) released at `height` of its lowest point above the floor.
 double flat_landing_restitution(StemResolution res, double e, double timestep) {
@@ -131,15 +147,11 @@ TEST_CASE("a rolling cylinder stops where the energy balance says", "[dem][clump
 
 TEST_CASE("one and two threads give identical trajectories", "[dem][threads]") {
   auto run = [](int threads) {
-    PairProperties p;
-    p.restitution = 0.3;
-    p.static_friction = 0.5;
-    p.rolling_friction = 0.05;
     SystemSettings st;
     st.threads = threads;
-    System s(stem_steel_table(p), st);
-    add_floor(s);
-    const int t = s.add_template(make_stem(stem_preset(StemResolution::coarse, 7e-3, 10e-3)));
+    auto owned = pile_on_floor(st);
+    System& s = *owned;
+    const int t = kPileStem;
     const int ball = s.add_template(sphere_template(1.5e-3, 615.0));
     for (int i = 0; i < 40; ++i) {
       const Vec3 pos(0.004 * (i % 4), 0.004 * ((i / 4) % 3), 0.006 + 0.009 * (i / 12));
@@ -170,15 +182,11 @@ TEST_CASE("the engine's spatial order keeps ids on their bodies", "[dem][order]"
     std::vector<int> templates_after_removal;
   };
   auto run = [](int sort_every) {
-    PairProperties p;
-    p.restitution = 0.3;
-    p.static_friction = 0.5;
-    p.rolling_friction = 0.05;
     SystemSettings st;
     st.sort_every = sort_every;
-    System s(stem_steel_table(p), st);
-    add_floor(s);
-    const int t = s.add_template(make_stem(stem_preset(StemResolution::coarse, 7e-3, 10e-3)));
+    auto owned = pile_on_floor(st);
+    System& s = *owned;
+    const int t = kPileStem;
     const int ball = s.add_template(sphere_template(1.5e-3, 615.0));
     for (int i = 0; i < 36; ++i) {
       const Vec3 pos(0.03 * (i % 6), 0.03 * (i / 6), 0.006 + 0.002 * (35 - i));
@@ -218,15 +226,11 @@ TEST_CASE("re-sorting a settling pile leaves its physics alone", "[dem][order]")
   // contact history carried with the wrong sign would instead kick the pile at every re-sort. (Measured:
   // mean height 7.54 mm sorted against 7.46 mm unsorted after 30000 steps.)
   auto run = [](int sort_every) {
-    PairProperties p;
-    p.restitution = 0.3;
-    p.static_friction = 0.5;
-    p.rolling_friction = 0.05;
     SystemSettings st;
     st.sort_every = sort_every;
-    System s(stem_steel_table(p), st);
-    add_floor(s);
-    const int t = s.add_template(make_stem(stem_preset(StemResolution::coarse, 7e-3, 10e-3)));
+    auto owned = pile_on_floor(st);
+    System& s = *owned;
+    const int t = kPileStem;
     for (int i = 0; i < 36; ++i) {
       const Vec3 pos(0.012 * (i % 3), 0.012 * ((i / 3) % 3), 0.008 + 0.012 * (3 - i / 9));
       const Quat q(Eigen::AngleAxisd(0.7 * i, Vec3(1, 2, 3).normalized()));
