@@ -90,6 +90,20 @@ std::vector<std::string> compare_strategies(const SessionResult& session) {
   }
 
   if (session.twin) {
+    const StrategyResult* paper = nullptr;
+    for (const auto& r : all)
+      if (r.strategy == "paper") paper = &r;
+    for (const auto& r : all) {
+      if (!std::isfinite(r.noise_floor) || !std::isfinite(r.error)) continue;
+      const bool reached = r.error <= r.noise_floor;
+      std::string line = "Noise floor: " + r.strategy + (reached ? " reached it" : " stopped above it") +
+                         " (error " + fmt(r.error, "%.4g") + ", the truth's " + fmt(r.noise_floor, "%.4g") +
+                         ") with " + std::to_string(r.rig_runs) + " rig runs";
+      if (paper && &r != paper && paper->rig_runs > 0)
+        line += ", " + fmt(static_cast<double>(r.rig_runs) / static_cast<double>(paper->rig_runs), "%.2f") +
+                " of the paper path's " + std::to_string(paper->rig_runs);
+      lines.push_back(line + ".");
+    }
     // Parameters the data can fix: those no assessed strategy reports as unidentified.
     std::set<std::string> unseen;
     for (const auto& r : all)

@@ -121,6 +121,22 @@ void twin_section(const SessionResult& s, std::ostringstream& md) {
     rows.push_back({s.study.measurements[k].label(), fmt(s.twin->simulated[k]),
                     fmt(s.twin->noise_std[k], "%.3g"), fmt(s.twin->measured[k])});
   md << table({"measurement", "noise-free at truth", "noise std", "synthetic measured"}, rows) << "\n";
+  if (!s.floor_paper || !s.floor_direct) return;
+  md << "**Noise floor.** The truth itself does not fit the synthetic measurements exactly: the bench noise "
+        "and the rigs' own scatter (with the strategies' seeds) leave an error at the true parameters. "
+        "Below it, parameter sets cannot be told apart from the truth by these measurements; a strategy "
+        "whose error is at or below the floor of its own objective has reached the noise floor ("
+     << s.floor_paper->rig_runs << " rig runs, not charged to any strategy).\n\n";
+  std::vector<std::vector<std::string>> floor_rows;
+  for (std::size_t k = 0; k < s.study.measurements.size(); ++k)
+    floor_rows.push_back({s.study.measurements[k].label(), fmt(s.twin->measured[k]),
+                          fmt(s.floor_paper->simulated[k]), fmt(s.floor_direct->simulated[k])});
+  floor_rows.push_back(
+      {"**error at the truth**", "", fmt(s.floor_paper->error, "%.4g"), fmt(s.floor_direct->error, "%.4g")});
+  md << table({"measurement", "synthetic measured", "at truth, paper objective (rigs' replicates)",
+               "at truth, direct objective ([direct] replicates)"},
+              floor_rows)
+     << "\n";
 }
 
 void convergence_section(const SessionResult& s, const std::filesystem::path& dir, const PlotSettings& plots,

@@ -209,7 +209,11 @@ Json strategy_json(const StrategyResult& r, const SessionResult& session) {
                               {"rel_error", number(o.rel_error)},
                               {"sim_std", number(o.simulated_std)}};
   j["observables"] = observables;
-  if (session.twin) j["parameter_error"] = parameter_error_json(r, session);
+  if (session.twin) {
+    j["parameter_error"] = parameter_error_json(r, session);
+    j["noise_floor"] = number(r.noise_floor);
+    j["at_noise_floor"] = std::isfinite(r.error) && std::isfinite(r.noise_floor) && r.error <= r.noise_floor;
+  }
   j["error"] = number(r.error);
   j["rig_runs"] = r.rig_runs;
   j["simulated_runs"] = r.simulated_runs;
@@ -262,6 +266,14 @@ Json results_json(const SessionResult& s) {
                                                     {"noise_std", number(s.twin->noise_std[k])},
                                                     {"measured", number(s.twin->measured[k])}};
     truth["measurements"] = synthetic;
+    const auto floor_json = [&](const std::optional<NoiseFloor>& floor) {
+      if (!floor) return Json(nullptr);
+      Json simulated = Json::object();
+      for (std::size_t k = 0; k < s.study.measurements.size() && k < floor->simulated.size(); ++k)
+        simulated[s.study.measurements[k].label()] = number(floor->simulated[k]);
+      return Json{{"error", number(floor->error)}, {"simulated", simulated}, {"rig_runs", floor->rig_runs}};
+    };
+    truth["noise_floor"] = {{"paper", floor_json(s.floor_paper)}, {"direct", floor_json(s.floor_direct)}};
     j["truth"] = truth;
   }
   Json strategies = Json::array();

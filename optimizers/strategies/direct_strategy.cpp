@@ -20,14 +20,6 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kRankTolerance = 1e-6;
 
-// The study as the direct strategies run it: [direct] replicates replace the rigs' own.
-objectives::Study with_direct_replicates(const StudyDefinition& def, objectives::Study study) {
-  for (auto& rig : study.rigs)
-    if (auto it = def.direct.replicates.find(rig.id); it != def.direct.replicates.end())
-      rig.replicates = it->second;
-  return study;
-}
-
 std::size_t runs_per_point(const objectives::Study& study) {
   std::size_t n = 0;
   for (const auto& r : study.rigs) n += static_cast<std::size_t>(r.replicates);
@@ -128,6 +120,13 @@ void detach_progress(const StrategyContext& ctx) {
 }
 
 }  // namespace
+
+objectives::Study with_direct_replicates(const StudyDefinition& def, objectives::Study study) {
+  for (auto& rig : study.rigs)
+    if (auto it = def.direct.replicates.find(rig.id); it != def.direct.replicates.end())
+      rig.replicates = it->second;
+  return study;
+}
 
 std::size_t nlopt_planned_runs(const StudyDefinition& def) {
   const auto& o = def.nlopt.options;

@@ -15,6 +15,9 @@ namespace demcal::optimizers {
 StrategyResult run_nlopt_strategy(const StrategyContext& context, const std::string& algorithm);
 StrategyResult run_ceres_strategy(const StrategyContext& context);
 
+// The study with the direct strategies' per-rig replicate counts ([direct] replicates) applied.
+objectives::Study with_direct_replicates(const StudyDefinition& definition, objectives::Study study);
+
 // Upper bounds of the rig runs each strategy may request (0 when it cannot be bounded).
 std::size_t nlopt_planned_runs(const StudyDefinition& definition);
 std::size_t ceres_planned_runs(const StudyDefinition& definition);

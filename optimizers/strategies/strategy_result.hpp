@@ -4,6 +4,7 @@
 // in rig runs, how the error fell with the runs spent, and which parameters the data could not fix.
 #include <Eigen/Core>
 #include <cstddef>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -54,6 +55,9 @@ struct StrategyResult {
   std::map<std::string, double> uncertainty;  // standard deviation, NaN = not available
   std::string uncertainty_note;
   double error = 0.0;  // study objective at `parameters`
+  // Twin studies: the same objective at the true parameters (NaN otherwise); error <= noise_floor means
+  // the strategy fits the data as well as the truth does.
+  double noise_floor = std::numeric_limits<double>::quiet_NaN();
   std::vector<ObservableMatch> observables;
   std::vector<ConvergencePoint> history;
   Identifiability identifiability;

@@ -92,8 +92,13 @@ SessionResult run_session(const StudyDefinition& definition, const std::vector<S
     ProgressReporter progress(options.progress, "twin truth", session.threads);
     RunLedger ledger(store, run, hash, &progress);
     session.twin = synthesise_measurements(definition, ledger, session.threads);
-    progress.finish(ledger.runs(), "synthetic measurements made");
     session.study = with_measured_values(definition, session.twin->measured);
+    // Under common random numbers the direct strategies' replicates are a subset of the rigs' own,
+    // so the second floor costs no runs.
+    session.floor_paper = noise_floor(session.study, *session.twin, ledger, session.threads);
+    session.floor_direct = noise_floor(with_direct_replicates(definition, session.study), *session.twin,
+                                       ledger, session.threads);
+    progress.finish(ledger.runs(), "synthetic measurements and the noise floor made");
   }
 
   for (const auto& name : strategies) {
@@ -101,6 +106,10 @@ SessionResult run_session(const StudyDefinition& definition, const std::vector<S
     RunLedger ledger(store, run, hash, &progress);
     const StrategyContext context{definition, session.study, ledger, &progress, session.threads};
     session.strategies.push_back(run_strategy(name, context));
+    if (session.twin) {
+      const auto& floor = name.kind == StrategyName::Kind::paper ? session.floor_paper : session.floor_direct;
+      session.strategies.back().noise_floor = floor->error;
+    }
     progress.finish(ledger.runs(), "done");
   }
   session.store_new_runs = store->new_runs();

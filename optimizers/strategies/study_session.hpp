@@ -42,6 +42,9 @@ struct SessionResult {
   StudyDefinition definition;
   objectives::Study study;  // as the strategies saw it (synthetic measured values in a twin study)
   std::optional<TwinTruth> twin;
+  // Twin studies: the misfit at the truth under the paper path's objective (the rigs' replicates) and
+  // under the direct strategies' ([direct] replicates).
+  std::optional<NoiseFloor> floor_paper, floor_direct;
   std::vector<StrategyResult> strategies;
   std::size_t store_records_loaded = 0;  // runs found in the journal when the session started
   std::size_t store_new_runs = 0;        // runs simulated by this session

@@ -68,6 +68,19 @@ TwinTruth synthesise_measurements(const StudyDefinition& def, RunLedger& ledger,
   return out;
 }
 
+NoiseFloor noise_floor(const objectives::Study& study, const TwinTruth& twin, RunLedger& ledger,
+                       int threads) {
+  const std::size_t runs_before = ledger.runs();
+  objectives::StudyObjective objective(study, ledger.run_function(), ledger.objective_options(threads));
+  const objectives::Evaluation at_truth = objective.evaluate(study.space.free_vector(twin.truth));
+  NoiseFloor floor;
+  floor.error = at_truth.scalar;
+  for (Eigen::Index k = 0; k < at_truth.simulated.size(); ++k)
+    floor.simulated.push_back(at_truth.simulated[k]);
+  floor.rig_runs = ledger.runs() - runs_before;
+  return floor;
+}
+
 objectives::Study with_measured_values(const StudyDefinition& def, const std::vector<double>& measured) {
   objectives::Study study = def.study;
   if (measured.size() != study.measurements.size())

@@ -20,6 +20,18 @@ struct TwinTruth {
   std::size_t rig_runs = 0;
 };
 
+// The misfit the truth itself leaves: the strategies' objective (their seeds, their replicates, the
+// synthetic measurements) evaluated at the true parameters. No strategy can tell apart parameters
+// whose misfit is below it, so a strategy whose error is at or below its floor has reached the noise
+// floor; a lower error only fits the noise.
+struct NoiseFloor {
+  double error = 0.0;             // study objective (weighted sum of squared residuals) at the truth
+  std::vector<double> simulated;  // per measurement: what the objective's runs give at the truth
+  std::size_t rig_runs = 0;
+};
+NoiseFloor noise_floor(const objectives::Study& study_seen, const TwinTruth& twin, RunLedger& ledger,
+                       int threads);
+
 // Throws std::invalid_argument when the definition is not a twin study.
 TwinTruth synthesise_measurements(const StudyDefinition& definition, RunLedger& ledger, int threads);
 

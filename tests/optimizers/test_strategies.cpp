@@ -373,6 +373,9 @@ TEST_CASE("direct strategies recover the identifiable truth within noise and say
     // The heap is matched although its three parameters are not determined.
     CHECK(std::abs(r.observables[3].rel_error) < 0.02);
     CHECK(r.error < 1.0);  // within a bench spread on every measurement
+    // Six parameters and four measurements: the fit reaches the misfit the truth itself leaves.
+    CHECK(r.noise_floor == s.floor_direct->error);
+    CHECK(r.error <= r.noise_floor);
 
     const Identifiability& id = r.identifiability;
     CHECK(id.assessed);
@@ -394,6 +397,20 @@ TEST_CASE("direct strategies recover the identifiable truth within noise and say
   }
   // The least-squares fit spends fewer rig runs than the paper path.
   CHECK(strategy(s, "ceres").rig_runs < strategy(s, "paper").rig_runs);
+
+  // The noise floor is the study objective at the truth: the standardised residuals of what the rigs
+  // give there (with the strategies' seeds) against the synthetic measurements.
+  for (const auto* floor : {&*s.floor_paper, &*s.floor_direct}) {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < s.study.measurements.size(); ++k) {
+      const auto& m = s.study.measurements[k];
+      CHECK(floor->simulated[k] != s.twin->simulated[k]);  // other seeds than the truth's runs
+      sum += std::pow((floor->simulated[k] - m.value) / m.spread, 2);
+    }
+    CHECK(floor->error == Approx(sum).epsilon(1e-12));
+    CHECK(floor->error > 0.0);
+  }
+  CHECK(strategy(s, "paper").noise_floor == s.floor_paper->error);
 }
 
 TEST_CASE("with a second repose condition and a shear test all six parameters are recovered",
@@ -443,7 +460,7 @@ TEST_CASE("results.json has the agreed keys and a resumed session repeats nothin
   REQUIRE(j["strategies"].size() == 3);
   for (const auto& r : j["strategies"]) {
     for (const char* key : {"strategy", "evaluations", "wall_s", "parameters", "uncertainty", "observables",
-                            "parameter_error", "history", "identifiability"})
+                            "parameter_error", "history", "identifiability", "noise_floor", "at_noise_floor"})
       CHECK(r.contains(key));
     CHECK(r["parameters"].size() == 6);
     CHECK(r["evaluations"].get<std::size_t>() > 0);
@@ -458,6 +475,8 @@ TEST_CASE("results.json has the agreed keys and a resumed session repeats nothin
           Approx(std::abs(e - 0.321) / 0.321).margin(1e-15));
   }
   CHECK(j["strategies"][0].contains("paper"));
+  CHECK(j["truth"]["noise_floor"]["paper"]["error"].get<double>() == first.floor_paper->error);
+  CHECK(j["truth"]["noise_floor"]["direct"]["rig_runs"].get<std::size_t>() == 0);  // a subset under CRN
   CHECK(std::filesystem::exists(out / "report.md"));
   CHECK(std::filesystem::exists(out / "convergence.gp"));
   CHECK(std::filesystem::exists(out / "response_surface.gp"));
