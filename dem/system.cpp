@@ -112,12 +112,12 @@ struct System::Impl {
     int nm;
     double dt;
     RollingArm arm_mode;
-    bool serial;  // one thread: add into body_sums_ instead of writing pair_side_
   };
 
   // Force of one touching pair; `share` is its stiffness share of the body-pair mass. Writes what the
   // pair adds to each of its two bodies.
-  template <class Law>
+  // Accumulate: add into the bodies' sums (a group inside one block); else write pair_side_ (a cross group).
+  template <class Law, bool Accumulate>
   DEMCAL_ALWAYS_INLINE static void pair_contact(const PairContext& cx, int p, Pair& pr, const PairGeometry& g,
                                                 double share) {
     const System& s = *cx.s;
@@ -150,7 +150,7 @@ struct System::Impl {
     const Vec3 torque_a = arm_a.cross(out.force_on_a) + out.elastic_rolling_torque_a;
     const Vec3 torque_b = arm_b.cross(fb) + (-out.elastic_rolling_torque_a);
     System& ms = const_cast<System&>(s);
-    if (cx.serial) {
+    if constexpr (Accumulate) {
       BodySums& sa = ms.body_sums_[ba];
       sa.force += out.force_on_a;
       sa.torque += torque_a;
@@ -161,8 +161,7 @@ struct System::Impl {
       sb.torque += torque_b;
       sb.rolling += out.rolling_torque_b;
       ++sb.contacts;
-      return;
-    }
+    } else {
     PairSide& sa = ms.pair_side_[2 * static_cast<size_t>(p)];
     PairSide& sb = ms.pair_side_[2 * static_cast<size_t>(p) + 1];
     sa.force = out.force_on_a;
@@ -171,19 +170,20 @@ struct System::Impl {
     sb.force = fb;
     sb.torque = torque_b;
     sb.rolling = out.rolling_torque_b;
+    }
   }
 
   // The pairs [p0, p1) between one pair of bodies. A lone pair takes the whole body-pair mass; several
   // simultaneous contacts between two rigid bodies each damp with their stiffness share of it, so that
   // together they damp like one contact of the summed stiffness.
-  template <class Law>
+  template <class Law, bool Accumulate>
   static void pair_group(const PairContext& cx, System& s, int p0, int p1) {
     if (p1 - p0 == 1) {
       PairGeometry g;
       const bool touching = pair_geometry(s, s.pairs_[p0], g);
       s.pair_touch_[p0] = touching;
       if (touching)
-        pair_contact<Law>(cx, p0, s.pairs_[p0], g, 1.0);
+        pair_contact<Law, Accumulate>(cx, p0, s.pairs_[p0], g, 1.0);
       else
         forget(s.pairs_[p0].history);
       return;
@@ -204,49 +204,66 @@ struct System::Impl {
         forget(s.pairs_[p].history);
         continue;
       }
-      pair_contact<Law>(cx, p, s.pairs_[p], s.pair_geometry_[p], s.pair_stiffness_[p] / sum);
+      pair_contact<Law, Accumulate>(cx, p, s.pairs_[p], s.pair_geometry_[p], s.pair_stiffness_[p] / sum);
     }
   }
 
-  template <class Law>
-  static void pair_forces(System& s) {
-    const int ng = static_cast<int>(s.group_start_.size()) - 1;
-    const bool serial = s.settings_.threads <= 1;
-    const PairContext cx{&s, s.materials_.size(), s.dt_, s.settings_.rolling_arm, serial};
-    if (serial) s.body_sums_.assign(s.pos_.size(), BodySums{});
-#pragma omp parallel for schedule(static) num_threads(s.settings_.threads) if (s.settings_.threads > 1)
-    for (int g = 0; g < ng; ++g) pair_group<Law>(cx, s, s.group_start_[g], s.group_start_[g + 1]);
+  DEMCAL_ALWAYS_INLINE static void add_side(BodySums& sums, const PairSide& side) {
+    sums.force += side.force;
+    sums.torque += side.torque;
+    sums.rolling += side.rolling;
+    ++sums.contacts;
   }
 
-  // Gravity, force fields and the member-pair contributions of body i, summed in a fixed order.
+  // Pair contributions to body_sums_: the cross groups of all blocks, then block by block the sums of its
+  // bodies in pair index order (incoming cross sides, then the block's own groups, whose cross groups
+  // add their stored side of body a).
+  template <class Law>
+  static void pair_forces(System& s) {
+    const PairContext cx{&s, s.materials_.size(), s.dt_, s.settings_.rolling_arm};
+    const int ncross = static_cast<int>(s.cross_groups_.size());
+    const int nblocks = static_cast<int>(s.block_body_.size()) - 1;
+#pragma omp parallel num_threads(s.settings_.threads) if (s.settings_.threads > 1)
+    {
+#pragma omp for schedule(static)
+      for (int c = 0; c < ncross; ++c) {
+        const int g = s.cross_groups_[c];
+        pair_group<Law, false>(cx, s, s.group_start_[g], s.group_start_[g + 1]);
+      }
+#pragma omp for schedule(static)
+      for (int k = 0; k < nblocks; ++k) {
+        for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
+          BodySums& sums = s.body_sums_[i] = BodySums{};
+          for (int q = s.incoming_start_[i]; q < s.incoming_start_[i + 1]; ++q) {
+            const int p = s.incoming_pairs_[q];
+            if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(p) + 1]);
+          }
+        }
+        for (int g = s.block_group_[k]; g < s.block_group_[k + 1]; ++g) {
+          const int p0 = s.group_start_[g], p1 = s.group_start_[g + 1];
+          if (!s.group_cross_[g]) {
+            pair_group<Law, true>(cx, s, p0, p1);
+            continue;
+          }
+          BodySums& sums = s.body_sums_[s.pairs_[p0].body_a];
+          for (int p = p0; p < p1; ++p)
+            if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(p)]);
+        }
+      }
+    }
+  }
+
+  // Gravity, force fields and the member-pair contributions of body i.
   DEMCAL_ALWAYS_INLINE static void gather_body(System& s, int i) {
     s.force_[i] = s.mass_[i] * s.settings_.gravity;
     s.torque_[i].setZero();
     s.rolling_torque_[i].setZero();
     for (const auto& field : s.fields_) field->apply(s.id_[i], s, s.force_[i], s.torque_[i]);
-    if (s.settings_.threads <= 1) {  // summed by the pair loop (see body_sums_)
-      const BodySums& sums = s.body_sums_[i];
-      s.force_[i] += sums.force;
-      s.torque_[i] += sums.torque;
-      s.rolling_torque_[i] += sums.rolling;
-      s.b_contacts_[i] = sums.contacts;
-      return;
-    }
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero(), tr = Vec3::Zero();
-    int contacts = 0;
-    for (int k = s.body_pair_start_[i]; k < s.body_pair_start_[i + 1]; ++k) {
-      const int code = s.body_pair_list_[k];
-      if (!s.pair_touch_[code >> 1]) continue;
-      ++contacts;
-      const PairSide& side = s.pair_side_[code];
-      f += side.force;
-      t += side.torque;
-      tr += side.rolling;
-    }
-    s.force_[i] += f;
-    s.torque_[i] += t;
-    s.rolling_torque_[i] += tr;
-    s.b_contacts_[i] = contacts;
+    const BodySums& sums = s.body_sums_[i];
+    s.force_[i] += sums.force;
+    s.torque_[i] += sums.torque;
+    s.rolling_torque_[i] += sums.rolling;
+    s.b_contacts_[i] = sums.contacts;
   }
 
   struct WallTouch {
@@ -861,6 +878,48 @@ void System::sort_bodies() {
   }
 }
 
+void System::build_force_blocks() {
+  const int nb = num_bodies();
+  const int ng = static_cast<int>(group_start_.size()) - 1;
+  const int nblocks = std::max(1, settings_.threads);
+  body_sums_.resize(static_cast<size_t>(nb));
+  // Block boundaries at about equal shares of the listed pairs (pairs are sorted by body a).
+  block_body_.assign(1, 0);
+  block_group_.assign(1, 0);
+  const size_t np = pairs_.size();
+  for (int k = 1; k < nblocks; ++k) {
+    // The block ends before the body that owns the pair at the target share, so that all groups of a
+    // body (they are contiguous) stay in one block.
+    const size_t target = np * static_cast<size_t>(k) / static_cast<size_t>(nblocks);
+    int g = block_group_.back();
+    while (g < ng && static_cast<size_t>(group_start_[g + 1]) <= target) ++g;
+    const int body = g < ng ? std::max(pairs_[group_start_[g]].body_a, block_body_.back()) : nb;
+    g = block_group_.back();
+    while (g < ng && pairs_[group_start_[g]].body_a < body) ++g;
+    block_body_.push_back(body);
+    block_group_.push_back(g);
+  }
+  block_body_.push_back(nb);
+  block_group_.push_back(ng);
+  // Cross groups and each body's incoming cross pairs.
+  group_cross_.assign(static_cast<size_t>(ng), 0);
+  cross_groups_.clear();
+  incoming_start_.assign(static_cast<size_t>(nb) + 1, 0);
+  for (int k = 0; k < nblocks; ++k)
+    for (int h = block_group_[k]; h < block_group_[k + 1]; ++h) {
+      const Pair& first = pairs_[group_start_[h]];
+      if (first.body_b < block_body_[k + 1]) continue;
+      group_cross_[h] = 1;
+      cross_groups_.push_back(h);
+      incoming_start_[first.body_b + 1] += group_start_[h + 1] - group_start_[h];
+    }
+  for (int i = 0; i < nb; ++i) incoming_start_[i + 1] += incoming_start_[i];
+  incoming_pairs_.assign(static_cast<size_t>(incoming_start_[nb]), 0);
+  std::vector<int> fill(incoming_start_.begin(), incoming_start_.end() - 1);
+  for (const int h : cross_groups_)
+    for (int p = group_start_[h]; p < group_start_[h + 1]; ++p) incoming_pairs_[fill[pairs_[p].body_b]++] = p;
+}
+
 void System::rebuild() {
   if (settings_.sort_every > 0 &&
       (last_sort_step_ < 0 || step_count_ - last_sort_step_ >= settings_.sort_every))
@@ -962,21 +1021,7 @@ void System::rebuild() {
       group_start_.push_back(static_cast<int>(p));
   }
   group_start_.push_back(static_cast<int>(pairs_.size()));
-  // Per-body pair lists (CSR).
-  body_pair_start_.assign(nb + 1, 0);
-  for (const Pair& p : pairs_) {
-    ++body_pair_start_[m_body_[p.a] + 1];
-    ++body_pair_start_[m_body_[p.b] + 1];
-  }
-  for (int i = 0; i < nb; ++i) body_pair_start_[i + 1] += body_pair_start_[i];
-  body_pair_list_.assign(body_pair_start_[nb], 0);
-  {
-    std::vector<int> fill(body_pair_start_.begin(), body_pair_start_.end() - 1);
-    for (size_t p = 0; p < pairs_.size(); ++p) {
-      body_pair_list_[fill[m_body_[pairs_[p].a]]++] = static_cast<int>(p) * 2;
-      body_pair_list_[fill[m_body_[pairs_[p].b]]++] = static_cast<int>(p) * 2 + 1;
-    }
-  }
+  build_force_blocks();
   // Candidate walls per body: the wall comes within the skin of the body's bounding sphere (the
   // geometry's own query, so an infinite plane is a candidate only for bodies near it).
   const int nw = num_walls();

@@ -120,6 +120,9 @@ class System {
   int contact_count(int body) const { return b_contacts_[slot_[body]]; }
   int wall_contact_count(int body) const { return b_wall_contacts_[slot_[body]]; }
   std::int64_t spatial_sorts() const { return sorts_; }
+  // Body pairs whose two bodies lie in different threads' force blocks at the last list build (0 on
+  // one thread).
+  std::size_t cross_body_pairs() const { return cross_groups_.size(); }
   // Total force that bodies exerted on wall w in the last force evaluation.
   Vec3 wall_force(int w) const { return wall_force_.at(w); }
   std::int64_t neighbor_rebuilds() const { return rebuilds_; }
@@ -196,14 +199,24 @@ class System {
   Pair make_pair(int a, int b) const;
   std::vector<Pair> pairs_;
   std::vector<int> group_start_;  // pairs [group_start_[g], group_start_[g+1]) share a body pair
-  // What one touching pair adds to one of its bodies; entries 2p (body of a) and 2p + 1 (body of b),
-  // the codes of body_pair_list_, so the gather reads them without a sign or a branch.
+  // Force blocks, one per thread: block k holds bodies [block_body_[k], block_body_[k+1]) (contiguous
+  // in spatial order, about equal shares of the listed pairs) and the groups whose body a is among
+  // them, [block_group_[k], block_group_[k+1]). A group whose body b lies in a later block is a cross
+  // group: it is computed first, by all threads, and writes what it adds to each body (pair_side_);
+  // then each thread sums into its own block's bodies only. Every body's sum is added up in pair index
+  // order whatever the blocks, so the results are the same bits for any number of threads, and one
+  // thread (one block, no cross group) adds every pair straight into its bodies' sums.
+  std::vector<int> block_body_, block_group_;
+  std::vector<int> cross_groups_;  // ascending
+  std::vector<char> group_cross_;
+  // Per body: the cross pairs in which it is body b (CSR, ascending pair index); their sides come
+  // first in its sum, because their body a lies in an earlier block.
+  std::vector<int> incoming_start_, incoming_pairs_;
+  // What one touching cross pair adds to one of its bodies: entries 2p (body of a) and 2p + 1 (body of b).
   struct PairSide {
     Vec3 force, torque, rolling;
   };
   std::vector<PairSide> pair_side_;
-  // On one thread the pair loop adds each side straight into its body's sums instead, in the same
-  // order as the gather (pair index), so both paths give the same bits without the round trip.
   struct BodySums {
     Vec3 force{0, 0, 0}, torque{0, 0, 0}, rolling{0, 0, 0};
     int contacts = 0;
@@ -217,8 +230,7 @@ class System {
   };
   std::vector<PairGeometry> pair_geometry_;
   std::vector<double> pair_stiffness_;
-  // Per body: the pairs it takes part in (CSR), as pair index * 2 + (is_b).
-  std::vector<int> body_pair_start_, body_pair_list_;
+  void build_force_blocks();
 
   // Wall contacts: fixed slots per member.
   static constexpr int kWallSlots = 6;

@@ -145,8 +145,9 @@ TEST_CASE("a rolling cylinder stops where the energy balance says", "[dem][clump
   CHECK(fine > 0.8);
 }
 
-TEST_CASE("one and two threads give identical trajectories", "[dem][threads]") {
-  auto run = [](int threads) {
+TEST_CASE("one, two and three threads give identical trajectories", "[dem][threads]") {
+  std::size_t cross = 0;
+  auto run = [&cross](int threads) {
     SystemSettings st;
     st.threads = threads;
     auto owned = pile_on_floor(st);
@@ -158,7 +159,11 @@ TEST_CASE("one and two threads give identical trajectories", "[dem][threads]") {
       const Quat q(Eigen::AngleAxisd(0.7 * i, Vec3(1, 2, 3).normalized()));
       s.add_body(i % 3 == 0 ? ball : t, 0, pos, q, Vec3(0.01 * (i % 5), 0, -0.2));
     }
-    s.step(4000);
+    cross = 0;
+    for (int chunk = 0; chunk < 40; ++chunk) {
+      s.step(100);
+      cross = std::max(cross, s.cross_body_pairs());
+    }
     std::vector<double> state;
     for (int i = 0; i < s.num_bodies(); ++i)
       for (int k = 0; k < 3; ++k)
@@ -166,9 +171,13 @@ TEST_CASE("one and two threads give identical trajectories", "[dem][threads]") {
     return state;
   };
   const auto one = run(1);
-  const auto two = run(2);
-  REQUIRE(one.size() == two.size());
-  for (size_t i = 0; i < one.size(); ++i) CHECK(one[i] == two[i]);
+  CHECK(cross == 0);
+  for (const int threads : {2, 3}) {
+    const auto many = run(threads);
+    CHECK(cross > 0);  // contacts between the threads' blocks of bodies
+    REQUIRE(one.size() == many.size());
+    for (size_t i = 0; i < one.size(); ++i) CHECK(one[i] == many[i]);
+  }
 }
 
 TEST_CASE("the engine's spatial order keeps ids on their bodies", "[dem][order]") {
