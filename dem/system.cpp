@@ -162,14 +162,14 @@ struct System::Impl {
       sb.rolling += out.rolling_torque_b;
       ++sb.contacts;
     } else {
-    PairSide& sa = ms.pair_side_[2 * static_cast<size_t>(p)];
-    PairSide& sb = ms.pair_side_[2 * static_cast<size_t>(p) + 1];
-    sa.force = out.force_on_a;
-    sa.torque = torque_a;
-    sa.rolling = out.rolling_torque_a;
-    sb.force = fb;
-    sb.torque = torque_b;
-    sb.rolling = out.rolling_torque_b;
+      PairSide& sa = ms.pair_side_[2 * static_cast<size_t>(p)];
+      PairSide& sb = ms.pair_side_[2 * static_cast<size_t>(p) + 1];
+      sa.force = out.force_on_a;
+      sa.torque = torque_a;
+      sa.rolling = out.rolling_torque_a;
+      sb.force = fb;
+      sb.torque = torque_b;
+      sb.rolling = out.rolling_torque_b;
     }
   }
 
@@ -392,14 +392,20 @@ struct System::Impl {
   static void body_forces(System& s) {
     const int nb = s.num_bodies();
     const int nw = s.num_walls();
+    const std::vector<int>& blocks = s.thread_blocks();
+    const int nblocks = static_cast<int>(blocks.size()) - 1;
 #pragma omp parallel num_threads(s.settings_.threads) if (s.settings_.threads > 1)
     {
       WallScratch scratch(nw);
+      // Each thread takes its own force block, as in every body loop: a body's data then stays in one
+      // core's cache from step to step (interleaved chunks, which would share the floor's contacts
+      // evenly, measured 20 % slower on two threads).
 #pragma omp for schedule(static)
-      for (int i = 0; i < nb; ++i) {
-        gather_body(s, i);
-        if (nw > 0) wall_contacts<Law>(s, i, scratch);
-      }
+      for (int k = 0; k < nblocks; ++k)
+        for (int i = blocks[k]; i < blocks[k + 1]; ++i) {
+          gather_body(s, i);
+          if (nw > 0) wall_contacts<Law>(s, i, scratch);
+        }
     }
     if (nw == 0) return;
     // Reaction on the walls, summed in member order (bodies without wall contact hold no used slot).
@@ -999,9 +1005,23 @@ void System::rebuild() {
     if (x.a != y.a) return x.a < y.a;
     return x.b < y.b;
   };
-  std::sort(fresh.begin(), fresh.end(), key_less);
-  // Carry contact histories over by a sorted merge with the previous list.
-  std::sort(pairs_.begin(), pairs_.end(), key_less);
+  // The threads' lists are concatenated in member order (static schedule), so `fresh` is already
+  // ordered by member a and hence by body a; only each body's own pairs need sorting.
+  {
+    std::vector<size_t> segment{0};
+    for (size_t p = 1; p < fresh.size(); ++p)
+      if (fresh[p].body_a != fresh[p - 1].body_a) segment.push_back(p);
+    segment.push_back(fresh.size());
+    const int nseg = static_cast<int>(segment.size()) - 1;
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
+    for (int k = 0; k < nseg; ++k)
+      std::sort(fresh.begin() + static_cast<std::ptrdiff_t>(segment[k]),
+                fresh.begin() + static_cast<std::ptrdiff_t>(segment[k + 1]), key_less);
+  }
+  // Carry contact histories over by a sorted merge with the previous list (sorted as built, unless
+  // the bodies were re-sorted since).
+  if (!std::is_sorted(pairs_.begin(), pairs_.end(), key_less))
+    std::sort(pairs_.begin(), pairs_.end(), key_less);
   {
     size_t j = 0;
     for (Pair& p : fresh) {
@@ -1063,9 +1083,11 @@ void System::resize_kinematics() {
 void System::compute_forces(bool kinematics_ready) {
   if (!kinematics_ready) {
     resize_kinematics();
-    const int nb = num_bodies();
+    const std::vector<int>& blocks = thread_blocks();
+    const int nblocks = static_cast<int>(blocks.size()) - 1;
 #pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-    for (int i = 0; i < nb; ++i) body_kinematics(i, rotation_of(i));
+    for (int k = 0; k < nblocks; ++k)
+      for (int i = blocks[k]; i < blocks[k + 1]; ++i) body_kinematics(i, rotation_of(i));
   }
   impl_->pair_kernel(*this);
   impl_->body_kernel(*this);
@@ -1099,10 +1121,25 @@ void System::drift_body(int i, double h) {
   free_rotation(quat_[i], angmom_[i], inv_inertia_[i], h);
 }
 
-void System::kick(double h) {
+const std::vector<int>& System::thread_blocks() {
   const int nb = num_bodies();
+  if (!block_body_.empty() && block_body_.back() == nb &&
+      static_cast<int>(block_body_.size()) - 1 == std::max(1, settings_.threads))
+    return block_body_;
+  // Before the first list build (or after bodies came or went): equal shares of the bodies.
+  const int nblocks = std::max(1, settings_.threads);
+  fallback_blocks_.resize(static_cast<size_t>(nblocks) + 1);
+  for (int k = 0; k <= nblocks; ++k)
+    fallback_blocks_[k] = static_cast<int>(static_cast<std::int64_t>(nb) * k / nblocks);
+  return fallback_blocks_;
+}
+
+void System::kick(double h) {
+  const std::vector<int>& blocks = thread_blocks();
+  const int nblocks = static_cast<int>(blocks.size()) - 1;
 #pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-  for (int i = 0; i < nb; ++i) kick_body(i, h, rotation_of(i));
+  for (int k = 0; k < nblocks; ++k)
+    for (int i = blocks[k]; i < blocks[k + 1]; ++i) kick_body(i, h, rotation_of(i));
 }
 
 // One pass per body for the closing half kick of the previous step (when `close_previous`) merged with this
@@ -1110,22 +1147,24 @@ void System::kick(double h) {
 // each body's updates are those of separate passes, in the same order. Returns how far a member has
 // moved at most since the last neighbour-list build.
 double System::advance_bodies(double h, bool close_previous) {
-  const int nb = num_bodies();
   resize_kinematics();
   double d2 = 0;
+  const std::vector<int>& blocks = thread_blocks();
+  const int nblocks = static_cast<int>(blocks.size()) - 1;
 #pragma omp parallel for schedule(static) reduction(max   \
                                                     : d2) \
     num_threads(settings_.threads) if (settings_.threads > 1)
-  for (int i = 0; i < nb; ++i) {
-    const Mat3 r_before = rotation_of(i);
-    // The previous step's closing half kick and this step's opening one use the same forces, so they
-    // are one full kick (leapfrog); the rolling-torque clamp then limits the full step's spin change.
-    kick_body(i, close_previous ? h : 0.5 * h, r_before);
-    drift_body(i, h);
-    const Mat3 r_after = rotation_of(i);
-    body_kinematics(i, r_after);
-    d2 = std::max(d2, place_members(i, r_after));
-  }
+  for (int k = 0; k < nblocks; ++k)
+    for (int i = blocks[k]; i < blocks[k + 1]; ++i) {
+      const Mat3 r_before = rotation_of(i);
+      // The previous step's closing half kick and this step's opening one use the same forces, so they
+      // are one full kick (leapfrog); the rolling-torque clamp then limits the full step's spin change.
+      kick_body(i, close_previous ? h : 0.5 * h, r_before);
+      drift_body(i, h);
+      const Mat3 r_after = rotation_of(i);
+      body_kinematics(i, r_after);
+      d2 = std::max(d2, place_members(i, r_after));
+    }
   return std::sqrt(d2);
 }
 

@@ -231,6 +231,10 @@ class System {
   std::vector<PairGeometry> pair_geometry_;
   std::vector<double> pair_stiffness_;
   void build_force_blocks();
+  // The bodies of each thread, [blocks[k], blocks[k+1]): the force blocks, so that every body loop of
+  // a step gives a thread the same bodies.
+  const std::vector<int>& thread_blocks();
+  std::vector<int> fallback_blocks_;
 
   // Wall contacts: fixed slots per member.
   static constexpr int kWallSlots = 6;
