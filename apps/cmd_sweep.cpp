@@ -29,24 +29,9 @@ namespace opt = demcal::optimizers;
 
 namespace {
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "nan";
-  char b[40];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
-
-std::string short_num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
-
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) out += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-  return out + "\"";
-}
+std::string num(double v) { return opt::gnuplot_number(v); }
+std::string short_num(double v) { return opt::gnuplot_short_number(v); }
+std::string quoted(const std::string& s) { return opt::gnuplot_quoted(s); }
 
 nlohmann::json number_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
@@ -110,13 +95,6 @@ nlohmann::json fit_json(const opt::PolynomialFit& fit, const std::string& variab
       {"r2", number_or_null(fit.r2)},
       {"x_min", fit.x_min},
       {"x_max", fit.x_max}};
-}
-
-std::string gnuplot_function(const std::string& name, const std::vector<double>& ascending) {
-  std::string f = name + "(x) = 0";
-  for (std::size_t c = 0; c < ascending.size(); ++c)
-    f += " + (" + num(ascending[c]) + ")" + (c == 0 ? "" : "*x**" + std::to_string(c));
-  return f + "\n";
 }
 
 int run(const std::vector<std::string>& args) {
@@ -269,8 +247,8 @@ int run(const std::vector<std::string>& args) {
 
     const double pad = 0.05 * std::max(hi - lo, 1e-12);
     std::ostringstream body;
-    if (fit) body << gnuplot_function("f", fit->coefficients);
-    if (!reference.empty()) body << gnuplot_function("g", reference);
+    if (fit) body << opt::gnuplot_polynomial("f", fit->coefficients);
+    if (!reference.empty()) body << opt::gnuplot_polynomial("g", reference);
     body << "set title "
          << quoted(result.rig + ": " + result.observable + " against " + key + " (" +
                    std::to_string(replicates) + " replicates per value)")

@@ -1,5 +1,7 @@
 #include "optimizers/report/gnuplot.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <mutex>
@@ -71,6 +73,32 @@ PlotOutput render_gnuplot(const std::filesystem::path& dir, const std::string& s
     out.message = "gnuplot failed on " + out.script + " (see " + stem + ".log)";
   }
   return out;
+}
+
+std::string gnuplot_number(double v) {
+  if (!std::isfinite(v)) return "nan";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.10g", v);
+  return buffer;
+}
+
+std::string gnuplot_short_number(double v) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.4g", v);
+  return buffer;
+}
+
+std::string gnuplot_quoted(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string gnuplot_polynomial(const std::string& name, const std::vector<double>& ascending) {
+  std::string f = name + "(x) = 0";
+  for (std::size_t c = 0; c < ascending.size(); ++c)
+    f += " + (" + gnuplot_number(ascending[c]) + ")" + (c == 0 ? "" : "*x**" + std::to_string(c));
+  return f + "\n";
 }
 
 }  // namespace demcal::optimizers

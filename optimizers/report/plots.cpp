@@ -9,26 +9,9 @@ namespace demcal::optimizers {
 
 namespace {
 
-// Data files keep every digit; labels show four.
-std::string num(double v) {
-  if (!std::isfinite(v)) return "?";
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.10g", v);
-  return buffer;
-}
-
-std::string short_num(double v) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.4g", v);
-  return buffer;
-}
-
-// Text for a single-quoted gnuplot string.
-std::string quoted(const std::string& text) {
-  std::string out = "'";
-  for (char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
+std::string num(double v) { return gnuplot_number(v); }
+std::string short_num(double v) { return gnuplot_short_number(v); }
+std::string quoted(const std::string& text) { return gnuplot_quoted(text); }
 
 }  // namespace
 
@@ -80,15 +63,13 @@ std::vector<PlotOutput> plot_sweeps(const PaperDetails& paper, const std::filesy
            << "\n";
     write_text_file(dir, stem + ".dat", data.str());
 
-    std::string f = "f(x) = 0";
-    for (std::size_t c = 0; c < s.fit.coefficients.size(); ++c)
-      f += " + (" + num(s.fit.coefficients[c]) + ")" + (c == 0 ? "" : "*x**" + std::to_string(c));
+    const std::string f = gnuplot_polynomial("f", s.fit.coefficients);
     const double pad = 0.05 * (s.settings.to - s.settings.from);
     char r2[32];
     std::snprintf(r2, sizeof r2, "%.4f", s.fit.r2);
     std::ostringstream body;
-    body << f << "\n"
-         << "set title " << quoted(("Sweep of " + s.settings.parameter + " on rig " + s.settings.rig)) << "\n"
+    body << f << "set title " << quoted(("Sweep of " + s.settings.parameter + " on rig " + s.settings.rig))
+         << "\n"
          << "set xlabel " << quoted((s.settings.parameter)) << "\nset ylabel "
          << quoted((s.settings.observable)) << "\nset grid\nset key left top\n"
          << "set xrange [" << num(s.settings.from - pad) << ":" << num(s.settings.to + pad) << "]\n"
