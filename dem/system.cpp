@@ -65,8 +65,7 @@ struct System::Impl {
   using PairSide = System::PairSide;
   using BodySums = System::BodySums;
   using Kernel = void (*)(System&);
-  Kernel pair_kernel = nullptr;
-  Kernel body_kernel = nullptr;
+  Kernel force_kernel = nullptr;
   std::vector<double> beta_table_e, beta_table_b;  // for velocity-dependent restitution
 
   double damping_of(double e) const {
@@ -215,41 +214,26 @@ struct System::Impl {
     ++sums.contacts;
   }
 
-  // Pair contributions to body_sums_: the cross groups of all blocks, then block by block the sums of its
-  // bodies in pair index order (incoming cross sides, then the block's own groups, whose cross groups
-  // add their stored side of body a).
+  // The pair sums of block k's bodies, in pair index order: the incoming cross sides, then the block's
+  // own groups (a cross group adds its stored side of body a).
   template <class Law>
-  static void pair_forces(System& s) {
-    const PairContext cx{&s, s.materials_.size(), s.dt_, s.settings_.rolling_arm};
-    const int ncross = static_cast<int>(s.cross_groups_.size());
-    const int nblocks = static_cast<int>(s.block_body_.size()) - 1;
-#pragma omp parallel num_threads(s.settings_.threads) if (s.settings_.threads > 1)
-    {
-#pragma omp for schedule(static)
-      for (int c = 0; c < ncross; ++c) {
-        const int g = s.cross_groups_[c];
-        pair_group<Law, false>(cx, s, s.group_start_[g], s.group_start_[g + 1]);
+  static void block_pairs(const PairContext& cx, System& s, int k) {
+    for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
+      BodySums& sums = s.body_sums_[i] = BodySums{};
+      for (int q = s.incoming_start_[i]; q < s.incoming_start_[i + 1]; ++q) {
+        const int p = s.incoming_pairs_[q];
+        if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(p) + 1]);
       }
-#pragma omp for schedule(static)
-      for (int k = 0; k < nblocks; ++k) {
-        for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
-          BodySums& sums = s.body_sums_[i] = BodySums{};
-          for (int q = s.incoming_start_[i]; q < s.incoming_start_[i + 1]; ++q) {
-            const int p = s.incoming_pairs_[q];
-            if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(p) + 1]);
-          }
-        }
-        for (int g = s.block_group_[k]; g < s.block_group_[k + 1]; ++g) {
-          const int p0 = s.group_start_[g], p1 = s.group_start_[g + 1];
-          if (!s.group_cross_[g]) {
-            pair_group<Law, true>(cx, s, p0, p1);
-            continue;
-          }
-          BodySums& sums = s.body_sums_[s.pairs_[p0].body_a];
-          for (int p = p0; p < p1; ++p)
-            if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(p)]);
-        }
+    }
+    for (int g = s.block_group_[k]; g < s.block_group_[k + 1]; ++g) {
+      const int p0 = s.group_start_[g], p1 = s.group_start_[g + 1];
+      if (!s.group_cross_[g]) {
+        pair_group<Law, true>(cx, s, p0, p1);
+        continue;
       }
+      BodySums& sums = s.body_sums_[s.pairs_[p0].body_a];
+      for (int p = p0; p < p1; ++p)
+        if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(p)]);
     }
   }
 
@@ -386,26 +370,32 @@ struct System::Impl {
     s.b_contacts_[i] += static_cast<int>(touches.size());
   }
 
-  // Everything per body after the pair loop, in one parallel pass: gravity and fields, the pair
-  // gather, then the wall contacts; afterwards the walls' reactions.
+  // All forces of a step in one parallel region: the cross groups of all blocks, then per block (one
+  // per thread) its pair sums, gravity and fields, and its wall contacts, which need nothing of the
+  // other blocks, so a thread goes on without waiting; afterwards the walls' reactions.
   template <class Law>
-  static void body_forces(System& s) {
+  static void forces(System& s) {
+    const PairContext cx{&s, s.materials_.size(), s.dt_, s.settings_.rolling_arm};
     const int nb = s.num_bodies();
     const int nw = s.num_walls();
-    const std::vector<int>& blocks = s.thread_blocks();
-    const int nblocks = static_cast<int>(blocks.size()) - 1;
+    const int ncross = static_cast<int>(s.cross_groups_.size());
+    const int nblocks = static_cast<int>(s.block_body_.size()) - 1;
 #pragma omp parallel num_threads(s.settings_.threads) if (s.settings_.threads > 1)
     {
       WallScratch scratch(nw);
-      // Each thread takes its own force block, as in every body loop: a body's data then stays in one
-      // core's cache from step to step (interleaved chunks, which would share the floor's contacts
-      // evenly, measured 20 % slower on two threads).
 #pragma omp for schedule(static)
-      for (int k = 0; k < nblocks; ++k)
-        for (int i = blocks[k]; i < blocks[k + 1]; ++i) {
+      for (int c = 0; c < ncross; ++c) {
+        const int g = s.cross_groups_[c];
+        pair_group<Law, false>(cx, s, s.group_start_[g], s.group_start_[g + 1]);
+      }
+#pragma omp for schedule(static)
+      for (int k = 0; k < nblocks; ++k) {
+        block_pairs<Law>(cx, s, k);
+        for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
           gather_body(s, i);
           if (nw > 0) wall_contacts<Law>(s, i, scratch);
         }
+      }
     }
     if (nw == 0) return;
     // Reaction on the walls, summed in member order (bodies without wall contact hold no used slot).
@@ -432,8 +422,7 @@ struct System::Impl {
   template <class Rolling, class Cohesion>
   void select() {
     using Law = ContactLaw<HertzNormal, MindlinHistoryTangential, Rolling, Cohesion>;
-    pair_kernel = &pair_forces<Law>;
-    body_kernel = &body_forces<Law>;
+    force_kernel = &forces<Law>;
   }
   template <class Rolling>
   void select(bool cohesion) {
@@ -889,21 +878,27 @@ void System::build_force_blocks() {
   const int ng = static_cast<int>(group_start_.size()) - 1;
   const int nblocks = std::max(1, settings_.threads);
   body_sums_.resize(static_cast<size_t>(nb));
-  // Block boundaries at about equal shares of the listed pairs (pairs are sorted by body a).
+  // Block boundaries at about equal shares of the work of a step: a body's listed pairs (as body a)
+  // plus its members' integration and gather, and their wall contacts where a wall is near. The shares
+  // only balance the threads; the results do not depend on them.
+  constexpr double kMemberCost = 4.0, kWallMemberCost = 4.0;  // in listed pairs, measured on the bed
+  std::vector<double> cost(static_cast<size_t>(nb));
+  for (int i = 0; i < nb; ++i)
+    cost[i] = b_count_[i] * (kMemberCost + (b_wall_mask_[i] != 0 ? kWallMemberCost : 0.0));
+  for (const Pair& p : pairs_) cost[p.body_a] += 1.0;
+  const double total = std::accumulate(cost.begin(), cost.end(), 0.0);
   block_body_.assign(1, 0);
   block_group_.assign(1, 0);
-  const size_t np = pairs_.size();
-  for (int k = 1; k < nblocks; ++k) {
-    // The block ends before the body that owns the pair at the target share, so that all groups of a
-    // body (they are contiguous) stay in one block.
-    const size_t target = np * static_cast<size_t>(k) / static_cast<size_t>(nblocks);
-    int g = block_group_.back();
-    while (g < ng && static_cast<size_t>(group_start_[g + 1]) <= target) ++g;
-    const int body = g < ng ? std::max(pairs_[group_start_[g]].body_a, block_body_.back()) : nb;
-    g = block_group_.back();
-    while (g < ng && pairs_[group_start_[g]].body_a < body) ++g;
-    block_body_.push_back(body);
-    block_group_.push_back(g);
+  {
+    double sum = 0;
+    int i = 0, g = 0;
+    for (int k = 1; k < nblocks; ++k) {
+      const double target = total * k / nblocks;
+      while (i < nb && sum + 0.5 * cost[i] < target) sum += cost[i++];
+      while (g < ng && pairs_[group_start_[g]].body_a < i) ++g;
+      block_body_.push_back(i);
+      block_group_.push_back(g);
+    }
   }
   block_body_.push_back(nb);
   block_group_.push_back(ng);
@@ -1041,7 +1036,6 @@ void System::rebuild() {
       group_start_.push_back(static_cast<int>(p));
   }
   group_start_.push_back(static_cast<int>(pairs_.size()));
-  build_force_blocks();
   // Candidate walls per body: the wall comes within the skin of the body's bounding sphere (the
   // geometry's own query, so an infinite plane is a candidate only for bodies near it).
   const int nw = num_walls();
@@ -1061,6 +1055,7 @@ void System::rebuild() {
       b_wall_mask_[i] = mask;
     }
   }
+  build_force_blocks();  // after the wall candidates, which weigh in the blocks' shares
   m_pos_at_build_ = m_pos_;
   wall_moved_ = 0;
   needs_rebuild_ = false;
@@ -1089,8 +1084,7 @@ void System::compute_forces(bool kinematics_ready) {
     for (int k = 0; k < nblocks; ++k)
       for (int i = blocks[k]; i < blocks[k + 1]; ++i) body_kinematics(i, rotation_of(i));
   }
-  impl_->pair_kernel(*this);
-  impl_->body_kernel(*this);
+  impl_->force_kernel(*this);  // needs the force blocks of the last list build
 }
 
 void System::kick_body(int i, double h, const Mat3& r) {
