@@ -369,6 +369,14 @@ std::string Config::where(const std::string& key) const {
   return it != locations_.end() ? ConfigLoader::format(it->second) : origin_;
 }
 
+std::filesystem::path Config::directory_of(const std::string& key,
+                                           const std::filesystem::path& fallback) const {
+  const auto it = locations_.find(key);
+  if (it == locations_.end() || it->second.line == 0 || it->second.file.empty()) return fallback;
+  const std::filesystem::path parent = std::filesystem::path(it->second.file).parent_path();
+  return parent.empty() ? fallback : parent;
+}
+
 const toml::node* Config::find(const std::string& key) const {
   const toml::node* node = &root_;
   std::string path;

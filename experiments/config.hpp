@@ -78,6 +78,10 @@ class Config {
   dem::Vec3 get_vec3(const std::string& key, const dem::Vec3& default_value) const;
 
   bool has(const std::string& key) const;
+  // The directory of the file that wrote `key`, against which a relative path in its value resolves
+  // (a key from an included file resolves next to that file); `fallback` for a --set value or a key
+  // without a file.
+  std::filesystem::path directory_of(const std::string& key, const std::filesystem::path& fallback) const;
   // Names directly under a table, sorted (for an array: its indices "0", "1", ... in order). A missing
   // key gives an empty list. Listing does not mark anything as used.
   std::vector<std::string> children(const std::string& key) const;

@@ -108,8 +108,9 @@ void read_rigs(const Config& cfg, const std::filesystem::path& directory,
     RigSpec spec;
     spec.id = id;
     const std::string config_text = cfg.get_string(join(base, "config"));
-    spec.config_file = std::filesystem::path(config_text).is_absolute() ? std::filesystem::path(config_text)
-                                                                        : directory / config_text;
+    spec.config_file = std::filesystem::path(config_text).is_absolute()
+                           ? std::filesystem::path(config_text)
+                           : cfg.directory_of(join(base, "config"), directory) / config_text;
     spec.overrides = string_list(cfg, join(base, "set"));
     spec.parameters = choice_list(cfg, join(base, "parameters"), names);
 

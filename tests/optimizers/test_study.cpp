@@ -206,6 +206,28 @@ noise_scale = 0.5
              Catch::Contains("measurements.2.spread") && Catch::Contains("twin study adds bench-like noise"));
 }
 
+TEST_CASE("rig configs resolve next to the file that names them, also through an include", "[study]") {
+  TempDir dir;
+  dir.write("rig.toml", kRigConfig);
+  dir.write("study.toml", study_text());
+  std::filesystem::create_directories(dir.path / "variants");
+  // A variant elsewhere that only changes a setting: the included study's rig paths stay its own.
+  const auto variant =
+      dir.write("variants/ceres.toml", "include = [\"../study.toml\"]\n[ceres]\nfd_step = 0.15\n");
+  const StudyDefinition def = load_study(variant);
+  REQUIRE_FALSE(def.rig_specs.empty());
+  for (const auto& spec : def.rig_specs)
+    CHECK(std::filesystem::equivalent(spec.config_file, dir.path / "rig.toml"));
+  // A rig the variant adds itself resolves next to the variant.
+  dir.write("variants/rig.toml", kRigConfig);
+  const auto extra =
+      dir.write("variants/extra.toml", "include = [\"../study.toml\"]\n[rigs.drop]\nconfig = \"rig.toml\"\n");
+  const StudyDefinition with_extra = load_study(extra);
+  for (const auto& spec : with_extra.rig_specs)
+    if (spec.id == "drop")
+      CHECK(std::filesystem::equivalent(spec.config_file, dir.path / "variants" / "rig.toml"));
+}
+
 TEST_CASE("study errors name the file, the line and the key", "[study]") {
   TempDir dir;
   dir.write("rig.toml", kRigConfig);
