@@ -7,6 +7,7 @@
 #include <string>
 
 #include "experiments/config.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using demcal::experiments::Config;
 using demcal::experiments::ConfigError;
@@ -16,20 +17,8 @@ using demcal::experiments::Range;
 namespace {
 
 // A scratch directory removed at scope exit.
-struct TempDir {
-  std::filesystem::path path;
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path = std::filesystem::temp_directory_path() /
-           ("demcal-config-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-  std::filesystem::path write(const std::string& name, const std::string& text) const {
-    const auto file = path / name;
-    std::ofstream(file) << text;
-    return file;
-  }
+struct TempDir : demcal::testing::TempDir {
+  TempDir() : demcal::testing::TempDir("demcal-config-test") {}
 };
 
 std::string message_of(const std::function<void()>& f) {

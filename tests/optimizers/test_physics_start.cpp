@@ -18,6 +18,7 @@
 #include "optimizers/strategies/physics_start.hpp"
 #include "optimizers/strategies/study_session.hpp"
 #include "optimizers/study/study_loader.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using namespace demcal::optimizers;
 using demcal::experiments::ConfigError;
@@ -34,19 +35,8 @@ double rolling_mm(double mu_r, double incline_deg, double slope_m) {
   return (slope_m * std::sin(b) / mu_r - slope_m * std::cos(b)) * 1e3;
 }
 
-struct TempDir {
-  std::filesystem::path path;
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path = std::filesystem::temp_directory_path() /
-           ("demcal-start-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-  std::filesystem::path write(const std::string& name, const std::string& text) const {
-    std::ofstream(path / name) << text;
-    return path / name;
-  }
+struct TempDir : demcal::testing::TempDir {
+  TempDir() : demcal::testing::TempDir("demcal-start-test") {}
 };
 
 // Rig files with geometry unlike the shipped one, so that the test sees it read from them.

@@ -25,6 +25,7 @@
 #include "optimizers/report/results_json.hpp"
 #include "optimizers/strategies/study_session.hpp"
 #include "optimizers/study/study_loader.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using namespace demcal::optimizers;
 namespace ex = demcal::experiments;
@@ -89,16 +90,8 @@ const ex::RigRegistration kRoll{"cal-fake-roll", fake_roll};
 const ex::RigRegistration kRepose{"cal-fake-repose", fake_repose};
 const ex::RigRegistration kShear{"cal-fake-shear", fake_shear};
 
-struct TempDir {
-  std::filesystem::path path;
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path = std::filesystem::temp_directory_path() /
-           ("demcal-strategy-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-  void write(const std::string& name, const std::string& text) const { std::ofstream(path / name) << text; }
+struct TempDir : demcal::testing::TempDir {
+  TempDir() : demcal::testing::TempDir("demcal-strategy-test") {}
 };
 
 const char* kContacts = R"(

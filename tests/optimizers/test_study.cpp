@@ -11,6 +11,7 @@
 
 #include "experiments/config.hpp"
 #include "optimizers/study/study_loader.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using namespace demcal::optimizers;
 using demcal::experiments::Config;
@@ -18,19 +19,8 @@ using demcal::experiments::ConfigError;
 
 namespace {
 
-struct TempDir {
-  std::filesystem::path path;
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path = std::filesystem::temp_directory_path() /
-           ("demcal-study-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-  std::filesystem::path write(const std::string& name, const std::string& text) const {
-    std::ofstream(path / name) << text;
-    return path / name;
-  }
+struct TempDir : demcal::testing::TempDir {
+  TempDir() : demcal::testing::TempDir("demcal-study-test") {}
 };
 
 const char* kRigConfig = "[rig]\nname = \"none\"\n[contact.stem-steel]\nrestitution = 0.5\n";
@@ -210,7 +200,6 @@ TEST_CASE("rig configs resolve next to the file that names them, also through an
   TempDir dir;
   dir.write("rig.toml", kRigConfig);
   dir.write("study.toml", study_text());
-  std::filesystem::create_directories(dir.path / "variants");
   // A variant elsewhere that only changes a setting: the included study's rig paths stay its own.
   const auto variant =
       dir.write("variants/ceres.toml", "include = [\"../study.toml\"]\n[ceres]\nfd_step = 0.15\n");
