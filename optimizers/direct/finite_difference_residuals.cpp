@@ -27,6 +27,9 @@ Eigen::VectorXd FiniteDifferenceResiduals::natural(const Eigen::VectorXd& u) con
 
 double FiniteDifferenceResiduals::step(std::size_t i, const Eigen::VectorXd& u) const {
   double h = options_.step_fraction_of_range;
+  if (i < options_.step_fraction_per_parameter.size() &&
+      std::isfinite(options_.step_fraction_per_parameter[i]))
+    h = options_.step_fraction_per_parameter[i];
   if (options_.step_relative_to_value > 0.0) {
     const auto& p = objective_->space().free_parameter(i);
     const double x = p.lower + u[static_cast<Eigen::Index>(i)] * (p.upper - p.lower);

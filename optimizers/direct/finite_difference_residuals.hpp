@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <exception>
+#include <vector>
 
 #include "objectives/objective.hpp"
 
@@ -19,6 +20,9 @@ struct FiniteDifferenceOptions {
   DifferenceScheme scheme = DifferenceScheme::forward;
   double step_fraction_of_range = 0.05;  // step as a fraction of each parameter's range
   double step_relative_to_value = 0.0;   // if > 0: step = max(range step, this * |x|)
+  // Per free parameter (the space's free order; empty or NaN = step_fraction_of_range): a noisy rig needs
+  // a step whose effect stands above its scatter, a smooth one a small step for an accurate slope.
+  std::vector<double> step_fraction_per_parameter;
 };
 
 class FiniteDifferenceResiduals : public ceres::CostFunction {

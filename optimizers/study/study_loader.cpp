@@ -478,6 +478,22 @@ CeresSettings read_ceres(const Config& cfg, const StudyDefinition& def) {
   o.differences.step_fraction_of_range =
       cfg.get_double(join(b, "fd_step"), o.differences.step_fraction_of_range,
                      Range{1e-6, 0.5, "a step as a fraction of the range"});
+  // fd_steps = {parameter = step}: steps of their own for some parameters (fractions of their ranges).
+  const std::string steps_key = join(b, "fd_steps");
+  if (cfg.has(steps_key)) {
+    const auto& space = def.study.space;
+    cfg.mark_used(steps_key);
+    o.differences.step_fraction_per_parameter.assign(space.free_size(), std::nan(""));
+    const auto names = space.free_names();
+    for (const auto& name : cfg.children(steps_key)) {
+      const auto it = std::find(names.begin(), names.end(), name);
+      if (it == names.end())
+        fail(cfg, join(steps_key, name), "'" + name + "' is not a free parameter of the study");
+      o.differences.step_fraction_per_parameter[static_cast<std::size_t>(it - names.begin())] =
+          cfg.get_double(join(steps_key, name),
+                         Range{1e-6, 0.5, "a step as a fraction of the parameter's range"});
+    }
+  }
   o.differences.scheme = cfg.get_choice(join(b, "fd_scheme"), {"forward", "central"}, "forward") == "central"
                              ? DifferenceScheme::central
                              : DifferenceScheme::forward;

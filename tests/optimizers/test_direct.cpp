@@ -314,6 +314,24 @@ TEST_CASE("a finite-difference Jacobian reruns only the rigs that depend on the 
   CHECK(objective.rig_runs() == 13);
 }
 
+TEST_CASE("a parameter can have a finite-difference step of its own", "[ceres]") {
+  auto rigs = std::make_shared<CountingRigs>();
+  StudyObjective objective(
+      sparse_study(), [rigs](const RunRequest& r) { return (*rigs)(r); }, one_thread());
+  FiniteDifferenceOptions options;
+  options.step_fraction_per_parameter = {0.25, std::nan("")};
+  FiniteDifferenceResiduals fd(objective, options);
+  const Eigen::Vector2d u(0.3, 0.4);
+  CHECK(fd.step(0, u) == 0.25);
+  CHECK(fd.step(1, u) == options.step_fraction_of_range);
+  // The slopes of the linear rigs do not depend on the step.
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J;
+  fd.residuals_and_jacobian(u, r, J);
+  CHECK(J(0, 0) == Approx(3.0));
+  CHECK(J(1, 1) == Approx(-4.0));
+}
+
 TEST_CASE("the planned rig runs of the direct strategies count only the rigs a Jacobian column reruns",
           "[ceres]") {
   StudyDefinition def;

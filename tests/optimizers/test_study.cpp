@@ -217,6 +217,27 @@ TEST_CASE("rig configs resolve next to the file that names them, also through an
       CHECK(std::filesystem::equivalent(spec.config_file, dir.path / "variants" / "rig.toml"));
 }
 
+TEST_CASE("[ceres] fd_steps gives parameters steps of their own", "[study]") {
+  TempDir dir;
+  dir.write("rig.toml", kRigConfig);
+  const auto file =
+      dir.write("study.toml", study_text() + "[ceres]\nfd_step = 0.05\nfd_steps = {mu2 = 0.2}\n");
+  const StudyDefinition def = load_study(file);
+  const auto names = def.study.space.free_names();
+  const auto& steps = def.ceres.options.differences.step_fraction_per_parameter;
+  REQUIRE(steps.size() == names.size());
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == "mu2")
+      CHECK(steps[i] == 0.2);
+    else
+      CHECK(std::isnan(steps[i]));
+  dir.write("bad.toml", study_text() + "[ceres]\nfd_steps = {mu9 = 0.2}\n");
+  CHECK_THAT(message_of(dir.path / "bad.toml"),
+             Catch::Contains("ceres.fd_steps.mu9") && Catch::Contains("not a free parameter"));
+  dir.write("big.toml", study_text() + "[ceres]\nfd_steps = {mu2 = 0.9}\n");
+  CHECK_THAT(message_of(dir.path / "big.toml"), Catch::Contains("ceres.fd_steps.mu2"));
+}
+
 TEST_CASE("study errors name the file, the line and the key", "[study]") {
   TempDir dir;
   dir.write("rig.toml", kRigConfig);
