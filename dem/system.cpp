@@ -64,7 +64,7 @@ struct System::Impl {
   using PairGeometry = System::PairGeometry;
   using PairSide = System::PairSide;
   using BodySums = System::BodySums;
-  using Kernel = void (*)(System&);
+  using Kernel = double (*)(System&, double);
   Kernel force_kernel = nullptr;
   std::vector<double> beta_table_e, beta_table_b;  // for velocity-dependent restitution
 
@@ -373,13 +373,20 @@ struct System::Impl {
   // All forces of a step in one parallel region: the cross groups of all blocks, then per block (one
   // per thread) its pair sums, gravity and fields, and its wall contacts, which need nothing of the
   // other blocks, so a thread goes on without waiting; afterwards the walls' reactions.
+  //
+  // With advance_h > 0 each block then goes on to the next step's advance of its own bodies (the full
+  // kick, the drift, the kinematics, the members), which reads nothing of the other blocks either; the
+  // threads meet twice per step instead of three times, and a block that is light on contacts but heavy on
+  // bodies evens out with one that is the other way round. Returns the largest squared member
+  // displacement since the last list build (0 without the advance).
   template <class Law>
-  static void forces(System& s) {
+  static double forces(System& s, double advance_h) {
     const PairContext cx{&s, s.materials_.size(), s.dt_, s.settings_.rolling_arm};
-    const int nb = s.num_bodies();
     const int nw = s.num_walls();
     const int ncross = static_cast<int>(s.cross_groups_.size());
     const int nblocks = static_cast<int>(s.block_body_.size()) - 1;
+    if (advance_h > 0) s.resize_kinematics();
+    double d2 = 0;
 #pragma omp parallel num_threads(s.settings_.threads) if (s.settings_.threads > 1)
     {
       WallScratch scratch(nw);
@@ -388,17 +395,26 @@ struct System::Impl {
         const int g = s.cross_groups_[c];
         pair_group<Law, false>(cx, s, s.group_start_[g], s.group_start_[g + 1]);
       }
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) reduction(max : d2)
       for (int k = 0; k < nblocks; ++k) {
         block_pairs<Law>(cx, s, k);
         for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
           gather_body(s, i);
           if (nw > 0) wall_contacts<Law>(s, i, scratch);
         }
+        if (advance_h > 0)
+          for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i)
+            d2 = std::max(d2, s.advance_body(i, advance_h, true));
       }
     }
-    if (nw == 0) return;
-    // Reaction on the walls, summed in member order (bodies without wall contact hold no used slot).
+    wall_reactions(s);
+    return d2;
+  }
+
+  // Reaction on the walls, summed in member order (bodies without wall contact hold no used slot).
+  static void wall_reactions(System& s) {
+    const int nb = s.num_bodies();
+    if (s.num_walls() == 0) return;
     std::fill(s.wall_force_.begin(), s.wall_force_.end(), Vec3::Zero());
     for (int i = 0; i < nb; ++i) {
       if (s.b_wall_contacts_[i] == 0) continue;
@@ -1084,7 +1100,11 @@ void System::compute_forces(bool kinematics_ready) {
     for (int k = 0; k < nblocks; ++k)
       for (int i = blocks[k]; i < blocks[k + 1]; ++i) body_kinematics(i, rotation_of(i));
   }
-  impl_->force_kernel(*this);  // needs the force blocks of the last list build
+  impl_->force_kernel(*this, 0.0);  // needs the force blocks of the last list build
+}
+
+double System::forces_then_advance(double h) {
+  return std::sqrt(impl_->force_kernel(*this, h));  // kinematics of this step are ready
 }
 
 void System::kick_body(int i, double h, const Mat3& r) {
@@ -1140,6 +1160,17 @@ void System::kick(double h) {
 // step's opening half kick, the drift, the angular velocity at the force evaluation and the member positions:
 // each body's updates are those of separate passes, in the same order. Returns how far a member has
 // moved at most since the last neighbour-list build.
+double System::advance_body(int i, double h, bool close_previous) {
+  const Mat3 r_before = rotation_of(i);
+  // The previous step's closing half kick and this step's opening one use the same forces, so they
+  // are one full kick (leapfrog); the rolling-torque clamp then limits the full step's spin change.
+  kick_body(i, close_previous ? h : 0.5 * h, r_before);
+  drift_body(i, h);
+  const Mat3 r_after = rotation_of(i);
+  body_kinematics(i, r_after);
+  return place_members(i, r_after);
+}
+
 double System::advance_bodies(double h, bool close_previous) {
   resize_kinematics();
   double d2 = 0;
@@ -1149,16 +1180,7 @@ double System::advance_bodies(double h, bool close_previous) {
                                                     : d2) \
     num_threads(settings_.threads) if (settings_.threads > 1)
   for (int k = 0; k < nblocks; ++k)
-    for (int i = blocks[k]; i < blocks[k + 1]; ++i) {
-      const Mat3 r_before = rotation_of(i);
-      // The previous step's closing half kick and this step's opening one use the same forces, so they
-      // are one full kick (leapfrog); the rolling-torque clamp then limits the full step's spin change.
-      kick_body(i, close_previous ? h : 0.5 * h, r_before);
-      drift_body(i, h);
-      const Mat3 r_after = rotation_of(i);
-      body_kinematics(i, r_after);
-      d2 = std::max(d2, place_members(i, r_after));
-    }
+    for (int i = blocks[k]; i < blocks[k + 1]; ++i) d2 = std::max(d2, advance_body(i, h, close_previous));
   return std::sqrt(d2);
 }
 
@@ -1187,19 +1209,26 @@ void System::step(std::int64_t n) {
     compute_forces();
   }
   const double h = dt_;
-  bool open_kick = false;  // the previous step's closing half kick is still to be applied
+  // True when this step's advance (the previous step's closing half kick merged with this one's
+  // opening half kick, the drift, the members) was already made at the end of the previous force pass.
+  bool advanced = false;
+  double moved = 0;
   for (std::int64_t s = 0; s < n; ++s) {
-    const double moved = advance_bodies(h, open_kick);
+    if (!advanced) moved = advance_bodies(h, false);
     for (size_t w = 0; w < walls_.size(); ++w)
       if (walls_[w].is_moving()) wall_moved_ = std::max(wall_moved_, walls_[w].advance(h, wall_extent_[w]));
     if (needs_rebuild_ || moved + wall_moved_ > 0.5 * skin_) rebuild();
-    compute_forces(true);
+    const bool check = settings_.check_every > 0 && (step_count_ + 1) % settings_.check_every == 0;
+    // The next step's advance follows the forces in the same pass unless the state is looked at first
+    // (a check, or the end of this call), which needs the closing half kick alone.
+    advanced = s + 1 < n && !check;
+    if (advanced)
+      moved = forces_then_advance(h);
+    else
+      compute_forces(true);
     time_ += h;
     ++step_count_;
-    const bool check = settings_.check_every > 0 && step_count_ % settings_.check_every == 0;
-    // The closing half kick is merged into the next step's pass unless the state is looked at first.
-    open_kick = s + 1 < n && !check;
-    if (!open_kick) kick(0.5 * h);
+    if (!advanced) kick(0.5 * h);
     if (check) check_state();
   }
 }

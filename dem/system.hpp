@@ -156,6 +156,12 @@ class System {
   DEMCAL_ALWAYS_INLINE inline void drift_body(int i, double h);
   void kick(double h);
   double advance_bodies(double h, bool close_previous);
+  // One body's part of advance_bodies; returns its largest squared member displacement since the
+  // last list build.
+  double advance_body(int i, double h, bool close_previous);
+  // The forces of this step and then, in the same parallel pass, the next step's advance by h (with
+  // the closing half kick merged in); returns how far a member has moved at most since the last build.
+  double forces_then_advance(double h);
 
   MaterialTable materials_;
   SystemSettings settings_;
