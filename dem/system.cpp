@@ -113,6 +113,13 @@ struct System::Impl {
     RollingArm arm_mode;
   };
 
+  DEMCAL_ALWAYS_INLINE static void add_side(BodySums& sums, const PairSide& side) {
+    sums.force += side.force;
+    sums.torque += side.torque;
+    sums.rolling += side.rolling;
+    ++sums.contacts;
+  }
+
   // Force of one touching pair; `share` is its stiffness share of the body-pair mass. Writes what the
   // pair adds to each of its two bodies.
   // Accumulate: add into the bodies' sums (a group inside one block); else write pair_side_ (a cross group).
@@ -149,26 +156,14 @@ struct System::Impl {
     const Vec3 torque_a = arm_a.cross(out.force_on_a) + out.elastic_rolling_torque_a;
     const Vec3 torque_b = arm_b.cross(fb) + (-out.elastic_rolling_torque_a);
     System& ms = const_cast<System&>(s);
+    const PairSide side_a{out.force_on_a, torque_a, out.rolling_torque_a};
+    const PairSide side_b{fb, torque_b, out.rolling_torque_b};
     if constexpr (Accumulate) {
-      BodySums& sa = ms.body_sums_[ba];
-      sa.force += out.force_on_a;
-      sa.torque += torque_a;
-      sa.rolling += out.rolling_torque_a;
-      ++sa.contacts;
-      BodySums& sb = ms.body_sums_[bb];
-      sb.force += fb;
-      sb.torque += torque_b;
-      sb.rolling += out.rolling_torque_b;
-      ++sb.contacts;
+      add_side(ms.body_sums_[ba], side_a);
+      add_side(ms.body_sums_[bb], side_b);
     } else {
-      PairSide& sa = ms.pair_side_[2 * static_cast<size_t>(p)];
-      PairSide& sb = ms.pair_side_[2 * static_cast<size_t>(p) + 1];
-      sa.force = out.force_on_a;
-      sa.torque = torque_a;
-      sa.rolling = out.rolling_torque_a;
-      sb.force = fb;
-      sb.torque = torque_b;
-      sb.rolling = out.rolling_torque_b;
+      ms.pair_side_[2 * static_cast<size_t>(p)] = side_a;
+      ms.pair_side_[2 * static_cast<size_t>(p) + 1] = side_b;
     }
   }
 
@@ -205,13 +200,6 @@ struct System::Impl {
       }
       pair_contact<Law, Accumulate>(cx, p, s.pairs_[p], s.pair_geometry_[p], s.pair_stiffness_[p] / sum);
     }
-  }
-
-  DEMCAL_ALWAYS_INLINE static void add_side(BodySums& sums, const PairSide& side) {
-    sums.force += side.force;
-    sums.torque += side.torque;
-    sums.rolling += side.rolling;
-    ++sums.contacts;
   }
 
   // The pair sums of block k's bodies, in pair index order: the incoming cross sides, then the block's
@@ -385,7 +373,6 @@ struct System::Impl {
     const int nw = s.num_walls();
     const int ncross = static_cast<int>(s.cross_groups_.size());
     const int nblocks = static_cast<int>(s.block_body_.size()) - 1;
-    if (advance_h > 0) s.resize_kinematics();
     double d2 = 0;
 #pragma omp parallel num_threads(s.settings_.threads) if (s.settings_.threads > 1)
     {
@@ -1091,14 +1078,19 @@ void System::resize_kinematics() {
   omega_axis_.resize(nb);
 }
 
+template <class BodyFunction>
+void System::for_each_body_by_block(BodyFunction&& f) {
+  const std::vector<int>& blocks = thread_blocks();
+  const int nblocks = static_cast<int>(blocks.size()) - 1;
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
+  for (int k = 0; k < nblocks; ++k)
+    for (int i = blocks[k]; i < blocks[k + 1]; ++i) f(i);
+}
+
 void System::compute_forces(bool kinematics_ready) {
   if (!kinematics_ready) {
     resize_kinematics();
-    const std::vector<int>& blocks = thread_blocks();
-    const int nblocks = static_cast<int>(blocks.size()) - 1;
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-    for (int k = 0; k < nblocks; ++k)
-      for (int i = blocks[k]; i < blocks[k + 1]; ++i) body_kinematics(i, rotation_of(i));
+    for_each_body_by_block([this](int i) { body_kinematics(i, rotation_of(i)); });
   }
   impl_->force_kernel(*this, 0.0);  // needs the force blocks of the last list build
 }
@@ -1149,11 +1141,7 @@ const std::vector<int>& System::thread_blocks() {
 }
 
 void System::kick(double h) {
-  const std::vector<int>& blocks = thread_blocks();
-  const int nblocks = static_cast<int>(blocks.size()) - 1;
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-  for (int k = 0; k < nblocks; ++k)
-    for (int i = blocks[k]; i < blocks[k + 1]; ++i) kick_body(i, h, rotation_of(i));
+  for_each_body_by_block([&](int i) { kick_body(i, h, rotation_of(i)); });
 }
 
 // One pass per body for the closing half kick of the previous step (when `close_previous`) merged with this

@@ -240,6 +240,9 @@ class System {
   // The bodies of each thread, [blocks[k], blocks[k+1]): the force blocks, so that every body loop of
   // a step gives a thread the same bodies.
   const std::vector<int>& thread_blocks();
+  // f(i) for every body slot i, each thread over its own block.
+  template <class BodyFunction>
+  void for_each_body_by_block(BodyFunction&& f);
   std::vector<int> fallback_blocks_;
 
   // Wall contacts: fixed slots per member.
