@@ -15,6 +15,12 @@ void require(bool ok, const std::string& message) {
   if (!ok) throw std::invalid_argument(message);
 }
 
+// tan(angle): the friction at which a Coulomb block (or wedge) stands at that angle.
+double friction_from_angle(double angle_deg, const std::string& what) {
+  require(angle_deg >= 0.0 && angle_deg < 90.0, what + ": expected an angle in [0, 90) degrees");
+  return std::tan(angle_deg * kRadiansPerDegree);
+}
+
 }  // namespace
 
 double restitution_from_rebound(double rebound_height, double drop_height) {
@@ -24,9 +30,7 @@ double restitution_from_rebound(double rebound_height, double drop_height) {
 }
 
 double static_friction_from_sliding_angle(double sliding_angle_deg) {
-  require(sliding_angle_deg >= 0.0 && sliding_angle_deg < 90.0,
-          "static friction from sliding angle: expected an angle in [0, 90) degrees");
-  return std::tan(sliding_angle_deg * kRadiansPerDegree);
+  return friction_from_angle(sliding_angle_deg, "static friction from sliding angle");
 }
 
 double rolling_friction_from_rolling_distance(double rolling_distance, double incline_deg,
@@ -40,9 +44,7 @@ double rolling_friction_from_rolling_distance(double rolling_distance, double in
 }
 
 double static_friction_from_repose_angle(double repose_angle_deg) {
-  require(repose_angle_deg >= 0.0 && repose_angle_deg < 90.0,
-          "static friction from repose angle: expected an angle in [0, 90) degrees");
-  return std::tan(repose_angle_deg * kRadiansPerDegree);
+  return friction_from_angle(repose_angle_deg, "static friction from repose angle");
 }
 
 }  // namespace demcal::optimizers
