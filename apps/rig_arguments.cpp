@@ -31,12 +31,8 @@ experiments::Config load_rig_config(const std::string& path, const std::vector<s
                                     const po::variables_map& vm, int& replicates, std::uint64_t& seed) {
   namespace ex = experiments;
   ex::Config cfg = ex::Config::load(path);
-  for (const std::string& s : sets) {
-    const auto eq = s.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw std::invalid_argument("--set '" + s + "': expected key=value");
-    cfg.set(s.substr(0, eq), s.substr(eq + 1));
-  }
+  for (const std::string& s : sets)
+    if (!cfg.set_assignment(s)) throw std::invalid_argument("--set '" + s + "': expected key=value");
   if (!vm.count("replicates"))
     replicates = static_cast<int>(cfg.get_int("replicates", 1, ex::Range{1, 1e6, "a count >= 1"}));
   else

@@ -369,6 +369,13 @@ std::string Config::where(const std::string& key) const {
   return it != locations_.end() ? ConfigLoader::format(it->second) : origin_;
 }
 
+bool Config::set_assignment(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) return false;
+  set(text.substr(0, eq), text.substr(eq + 1));
+  return true;
+}
+
 std::filesystem::path Config::directory_of(const std::string& key,
                                            const std::filesystem::path& fallback) const {
   const auto it = locations_.find(key);

@@ -98,6 +98,9 @@ class Config {
   void set(const std::string& key, const std::string& value_text);
   void set(const std::string& key, const char* value_text) { set(key, std::string(value_text)); }
   void set(const std::string& key, double value);  // a bool would arrive as 1.0: use set(key, "true")
+  // "key=value" text, as --set and a study's `set` lists give it, applied with set(key, value); false
+  // (and nothing set) when there is no '=' or no key before it.
+  bool set_assignment(const std::string& text);
 
   // Every value present in the config that no getter read, as "FILE:LINE: unknown key 'a.b'".
   std::vector<std::string> unused_keys() const;

@@ -133,14 +133,14 @@ void read_rigs(const Config& cfg, const std::filesystem::path& directory,
     }
     for (std::size_t k = 0; k < spec.overrides.size(); ++k) {
       const std::string& text = spec.overrides[k];
-      const auto eq = text.find('=');
       const std::string key = join(join(base, "set"), std::to_string(k));
-      if (eq == std::string::npos || eq == 0) fail(cfg, key, "expected \"key=value\", got \"" + text + "\"");
+      bool well_formed = false;
       try {
-        rig_cfg.set(text.substr(0, eq), text.substr(eq + 1));
+        well_formed = rig_cfg.set_assignment(text);
       } catch (const ConfigError& e) {
         fail(cfg, key, e.what());
       }
+      if (!well_formed) fail(cfg, key, "expected \"key=value\", got \"" + text + "\"");
     }
     def.rig_configs.emplace(id, std::move(rig_cfg));
     def.rig_specs.push_back(std::move(spec));

@@ -177,6 +177,15 @@ TEST_CASE("set() parses --set values as TOML, creates and replaces keys", "[conf
   CHECK_THROWS_AS(cfg.set("new.deep.bad", "[1, 2"), ConfigError);
   CHECK_THROWS_WITH(cfg.set("contact", "1"), Catch::Contains("is a table"));
   CHECK_THROWS_WITH(cfg.set("new.deep.count.sub", "1"), Catch::Contains("not a table"));
+
+  // "key=value" text: split at the first '=', the value may hold '=' itself.
+  CHECK(cfg.set_assignment("new.deep.count=7"));
+  CHECK(cfg.get_int("new.deep.count") == 7);
+  CHECK(cfg.set_assignment("new.deep.name=a=b"));
+  CHECK(cfg.get_string("new.deep.name") == "a=b");
+  CHECK_FALSE(cfg.set_assignment("new.deep.count"));
+  CHECK_FALSE(cfg.set_assignment("=3"));
+  CHECK(cfg.get_int("new.deep.count") == 7);
 }
 
 TEST_CASE("included files are defaults that the including file overrides", "[config]") {
