@@ -114,11 +114,13 @@ struct MindlinHistoryTangential {
 
 // --- Rolling --------------------------------------------------------------------------------------
 struct NoRolling {
+  static constexpr bool has_elastic_torque = false;
   DEMCAL_ALWAYS_INLINE static void torque(const ContactInput&, ContactHistory&, double, ContactOutput&) {}
 };
 
 // EDEM's constant directional torque: each body feels -mu_r |Fn| R_i omega_i/|omega_i| with its own omega.
 struct ConstantDirectionalTorqueRolling {
+  static constexpr bool has_elastic_torque = false;
   DEMCAL_ALWAYS_INLINE static void torque(const ContactInput& in, ContactHistory&, double fn,
                                           ContactOutput& out) {
     const double mr = in.coeffs->rolling_friction * fn;
@@ -130,6 +132,7 @@ struct ConstantDirectionalTorqueRolling {
 // Elastic-plastic spring-dashpot (LIGGGHTS epsd2 type): a rolling spring kr = kt R*^2 on the relative
 // rotation, capped at mu_r |Fn| R*.
 struct ElasticPlasticRolling {
+  static constexpr bool has_elastic_torque = true;  // out.elastic_rolling_torque_a
   DEMCAL_ALWAYS_INLINE static void torque(const ContactInput& in, ContactHistory& h, double fn,
                                           ContactOutput& out) {
     const PairCoefficients& c = *in.coeffs;
@@ -161,6 +164,8 @@ struct LinearCohesion {
 // --- Composition ----------------------------------------------------------------------------------
 template <class Normal, class Tangential, class Rolling, class Cohesion>
 struct ContactLaw {
+  // Whether the rolling law writes a spring moment (elastic_rolling_torque_a) the engine must add.
+  static constexpr bool has_elastic_rolling = Rolling::has_elastic_torque;
   // `stiffness` returns the normal stiffness Sn (for diagnostics).
   template <class DampingOf>
   DEMCAL_ALWAYS_INLINE static void compute(const ContactInput& in, ContactHistory& h, ContactOutput& out,

@@ -85,6 +85,15 @@ struct System::Impl {
     return (r - axis * axis.dot(r)).norm();
   }
 
+  // arm() for a plain sphere, whose contact offset is -r' n (or r' n): across the spin it is
+  // r' sqrt(1 - (axis . n)^2).
+  DEMCAL_ALWAYS_INLINE static double sphere_arm(double r, const Vec3& n, const Vec3& axis, double w,
+                                                RollingArm mode) {
+    if (mode == RollingArm::kCentreOfMass || w == 0) return r;
+    const double c = axis.dot(n);
+    return r * std::sqrt(std::max(0.0, 1.0 - c * c));
+  }
+
   // Clears the history of a pair that no longer touches; most listed pairs never touched, and their
   // history is left unwritten.
   DEMCAL_ALWAYS_INLINE static void forget(ContactHistory& h) {
@@ -129,20 +138,32 @@ struct System::Impl {
     const System& s = *cx.s;
     const int ba = pr.body_a, bb = pr.body_b;
     const double rb = s.m_radius_[pr.b];
-    const Vec3 point = s.m_pos_[pr.b] + g.normal * (rb - 0.5 * g.overlap);
     const Vec3 wa = s.omega_[ba], wb = s.omega_[bb];
-    const Vec3 arm_a = point - s.pos_[ba], arm_b = point - s.pos_[bb];
     ContactInput in;
     in.overlap = g.overlap;
     in.sqrt_rd = g.sqrt_rd;
     in.normal = g.normal;
-    in.relative_velocity = (s.vel_[ba] + wa.cross(arm_a)) - (s.vel_[bb] + wb.cross(arm_b));
     in.omega_a = wa;
     in.omega_b = wb;
     in.axis_a = s.omega_axis_[ba];
     in.axis_b = s.omega_axis_[bb];
-    in.arm_a = arm(arm_a, in.axis_a, s.omega_norm_[ba], cx.arm_mode);
-    in.arm_b = arm(arm_b, in.axis_b, s.omega_norm_[bb], cx.arm_mode);
+    // Lever arms from each body's centre of mass to the contact point, halfway through the overlap.
+    // Between two plain spheres they lie along the normal, arm_a = -ra' n and arm_b = rb' n, which
+    // turns the two spin cross products of the relative velocity and of the torques into one each.
+    const double ra_contact = pr.radius_sum - rb - 0.5 * g.overlap, rb_contact = rb - 0.5 * g.overlap;
+    Vec3 arm_a, arm_b;
+    if (pr.spheres) {
+      in.relative_velocity = (s.vel_[ba] - s.vel_[bb]) - (ra_contact * wa + rb_contact * wb).cross(g.normal);
+      in.arm_a = sphere_arm(ra_contact, g.normal, in.axis_a, s.omega_norm_[ba], cx.arm_mode);
+      in.arm_b = sphere_arm(rb_contact, g.normal, in.axis_b, s.omega_norm_[bb], cx.arm_mode);
+    } else {
+      const Vec3 point = s.m_pos_[pr.b] + g.normal * rb_contact;
+      arm_a = point - s.pos_[ba];
+      arm_b = point - s.pos_[bb];
+      in.relative_velocity = (s.vel_[ba] + wa.cross(arm_a)) - (s.vel_[bb] + wb.cross(arm_b));
+      in.arm_a = arm(arm_a, in.axis_a, s.omega_norm_[ba], cx.arm_mode);
+      in.arm_b = arm(arm_b, in.axis_b, s.omega_norm_[bb], cx.arm_mode);
+    }
     in.radius_eff = g.radius_eff;
     in.mass_eff = pr.mass_eff * share;
     in.sqrt_rd_mass = std::sqrt(g.sqrt_rd * in.mass_eff);
@@ -153,8 +174,20 @@ struct System::Impl {
     const Impl& impl = *s.impl_;
     Law::compute(in, pr.history, out, [&impl](double e) { return impl.damping_of(e); });
     const Vec3 fb = -out.force_on_a;
-    const Vec3 torque_a = arm_a.cross(out.force_on_a) + out.elastic_rolling_torque_a;
-    const Vec3 torque_b = arm_b.cross(fb) + (-out.elastic_rolling_torque_a);
+    Vec3 torque_a, torque_b;
+    if (pr.spheres) {
+      // arm_a x F = -ra' n x F and arm_b x (-F) = -rb' n x F: only the tangential force turns them.
+      const Vec3 turn = g.normal.cross(out.force_on_a);
+      torque_a = -ra_contact * turn;
+      torque_b = -rb_contact * turn;
+    } else {
+      torque_a = arm_a.cross(out.force_on_a);
+      torque_b = arm_b.cross(fb);
+    }
+    if constexpr (Law::has_elastic_rolling) {
+      torque_a += out.elastic_rolling_torque_a;
+      torque_b -= out.elastic_rolling_torque_a;
+    }
     System& ms = const_cast<System&>(s);
     const PairSide side_a{out.force_on_a, torque_a, out.rolling_torque_a};
     const PairSide side_b{fb, torque_b, out.rolling_torque_b};
@@ -171,15 +204,20 @@ struct System::Impl {
   // simultaneous contacts between two rigid bodies each damp with their stiffness share of it, so that
   // together they damp like one contact of the summed stiffness.
   template <class Law, bool Accumulate>
+  DEMCAL_ALWAYS_INLINE static void lone_pair(const PairContext& cx, System& s, int p) {
+    PairGeometry g;
+    const bool touching = pair_geometry(s, s.pairs_[p], g);
+    s.pair_touch_[p] = touching;
+    if (touching)
+      pair_contact<Law, Accumulate>(cx, p, s.pairs_[p], g, 1.0);
+    else
+      forget(s.pairs_[p].history);
+  }
+
+  template <class Law, bool Accumulate>
   static void pair_group(const PairContext& cx, System& s, int p0, int p1) {
     if (p1 - p0 == 1) {
-      PairGeometry g;
-      const bool touching = pair_geometry(s, s.pairs_[p0], g);
-      s.pair_touch_[p0] = touching;
-      if (touching)
-        pair_contact<Law, Accumulate>(cx, p0, s.pairs_[p0], g, 1.0);
-      else
-        forget(s.pairs_[p0].history);
+      lone_pair<Law, Accumulate>(cx, s, p0);
       return;
     }
     double sum = 0;
@@ -216,7 +254,10 @@ struct System::Impl {
     for (int g = s.block_group_[k]; g < s.block_group_[k + 1]; ++g) {
       const int p0 = s.group_start_[g], p1 = s.group_start_[g + 1];
       if (!s.group_cross_[g]) {
-        pair_group<Law, true>(cx, s, p0, p1);
+        if (p1 - p0 == 1)
+          lone_pair<Law, true>(cx, s, p0);  // most groups: inlined here, without a call
+        else
+          pair_group<Law, true>(cx, s, p0, p1);
         continue;
       }
       BodySums& sums = s.body_sums_[s.pairs_[p0].body_a];
@@ -754,6 +795,7 @@ System::Pair System::make_pair(int a, int b) const {
   p.body_a = m_body_[a];
   p.body_b = m_body_[b];
   p.coeff = mat_[p.body_a] * materials_.size() + mat_[p.body_b];
+  p.spheres = b_centred_[p.body_a] && b_centred_[p.body_b];
   const double ra = m_radius_[a], rb = m_radius_[b];
   p.radius_sum = ra + rb;
   p.radius_eff = ra * rb / p.radius_sum;
@@ -1149,6 +1191,7 @@ void System::kick(double h) {
 // each body's updates are those of separate passes, in the same order. Returns how far a member has
 // moved at most since the last neighbour-list build.
 double System::advance_body(int i, double h, bool close_previous) {
+  if (b_centred_[i] && b_isotropic_[i]) return advance_sphere(i, close_previous ? h : 0.5 * h, h);
   const Mat3 r_before = rotation_of(i);
   // The previous step's closing half kick and this step's opening one use the same forces, so they
   // are one full kick (leapfrog); the rolling-torque clamp then limits the full step's spin change.
@@ -1157,6 +1200,34 @@ double System::advance_body(int i, double h, bool close_previous) {
   const Mat3 r_after = rotation_of(i);
   body_kinematics(i, r_after);
   return place_members(i, r_after);
+}
+
+// advance_body for a plain sphere (one centred member, isotropic inertia), the same updates in the same
+// order with what a sphere does not need left out: no rotation matrix, omega = L / I.
+double System::advance_sphere(int i, double kick_h, double h) {
+  const double inv_i = inv_inertia_[i].x();
+  vel_[i] += force_[i] * (kick_h / mass_[i]);
+  angmom_[i] += torque_[i] * kick_h;
+  const Vec3 tr = rolling_torque_[i];
+  if (tr.squaredNorm() != 0) {  // the clamp of kick_body
+    const Vec3 w = angmom_[i] * inv_i;
+    const double wn = w.norm();
+    if (wn != 0) {
+      const Vec3 dw = tr * (kick_h * inv_i);
+      const double along = -dw.dot(w) / wn;
+      const double scale = along > wn ? wn / along : 1.0;
+      angmom_[i] += tr * (kick_h * scale);
+    }
+  }
+  pos_[i] += vel_[i] * h;
+  const Vec3 half = angmom_[i] * (0.5 * h * inv_i);  // drift_body's first-order quaternion
+  quat_[i] = (Quat(1.0, half.x(), half.y(), half.z()) * quat_[i]).normalized();
+  omega_[i] = angmom_[i] * inv_i;  // body_kinematics
+  omega_norm_[i] = omega_[i].norm();
+  omega_axis_[i] = omega_norm_[i] > 0 ? Vec3(omega_[i] / omega_norm_[i]) : Vec3::Zero();
+  const int m = b_first_[i];  // place_members
+  m_pos_[m] = pos_[i];
+  return (m_pos_[m] - m_pos_at_build_[m]).squaredNorm();
 }
 
 double System::advance_bodies(double h, bool close_previous) {

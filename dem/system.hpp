@@ -159,6 +159,7 @@ class System {
   // One body's part of advance_bodies; returns its largest squared member displacement since the
   // last list build.
   double advance_body(int i, double h, bool close_previous);
+  double advance_sphere(int i, double kick_h, double h);  // advance_body of a plain sphere
   // The forces of this step and then, in the same parallel pass, the next step's advance by h (with
   // the closing half kick merged in); returns how far a member has moved at most since the last build.
   double forces_then_advance(double h);
@@ -199,6 +200,7 @@ class System {
     int a, b;                                 // members, body(a) < body(b)
     int body_a, body_b;                       // their bodies
     int coeff;                                // index into coeffs_
+    bool spheres;                             // both bodies are plain spheres (see pair_contact)
     double radius_sum, radius_eff, mass_eff;  // ra + rb, ra rb / (ra + rb), ma mb / (ma + mb)
     ContactHistory history;
   };
