@@ -1,8 +1,9 @@
 #pragma once
 // The JSON record of one `run_replicates` call, as written to result files:
-// {"rig", "observables": {name: {"mean", "std", "n", "invalid", "values"}}, "config", "seed", "wall_s",
-//  "demcal": {"version", "git", "build"}}. NaN values (and the undefined mean/std of too few valid
-// replicates) are written as null.
+// {"rig", "observables": {name: {"mean", "std", "n", "invalid", "values"}},
+//  "replicates": [{"index", "seed", "series": {name: {"t": [...], "value": [...]}}, "info": {...}}],
+//  "config", "seed", "wall_s", "demcal": {"version", "git", "build"}}. NaN values (and the undefined
+// mean/std of too few valid replicates) are written as null.
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>

@@ -29,6 +29,7 @@ RigResult run_toy_rig(const Config& cfg, const RunContext& context) {
   r.observables["rebound"] = 2 * height + noise * (unit_from_seed(context.seed) - 0.5);
   r.observables["slide"] = tips_over(context.seed) ? std::numeric_limits<double>::quiet_NaN() : height;
   r.info["threads"] = context.threads;
+  r.series["height_m"] = {{0.0, height}, {0.5, 0.5 * height}};
   return r;
 }
 
@@ -164,7 +165,7 @@ TEST_CASE("run_replicates reports progress and passes rig errors on", "[rig]") {
   CHECK_THROWS_AS(run_replicates(toy_config, 1, 0, 1), std::invalid_argument);
 }
 
-TEST_CASE("run_result_json records observables, config, seed and build", "[rig]") {
+TEST_CASE("run_result_json records observables, config, seeds, series, diagnostics and build", "[rig]") {
   const ReplicateSummary summary = run_replicates(toy_config, 3, 4, 1);
   const nlohmann::json j = run_result_json("test-toy", summary, toy_config, 3, 1.25);
   CHECK(j["rig"] == "test-toy");
@@ -183,5 +184,15 @@ TEST_CASE("run_result_json records observables, config, seed and build", "[rig]"
   for (int i = 0; i < 4; ++i) {
     const bool tipped = tips_over(summary.seeds[i]);
     CHECK(slide["values"][i].is_null() == tipped);
+  }
+  // Each replicate's own seed, series and diagnostics.
+  REQUIRE(j["replicates"].size() == 4);
+  for (int i = 0; i < 4; ++i) {
+    const auto& r = j["replicates"][i];
+    CHECK(r["index"] == i);
+    CHECK(r["seed"].get<std::uint64_t>() == derive_seed(3, static_cast<std::uint64_t>(i)));
+    CHECK(r["info"]["threads"] == 1);
+    CHECK(r["series"]["height_m"]["t"] == nlohmann::json::array({0.0, 0.5}));
+    CHECK(r["series"]["height_m"]["value"] == nlohmann::json::array({1.5, 0.75}));
   }
 }
