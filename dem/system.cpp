@@ -981,7 +981,10 @@ void System::rebuild() {
     lo = lo.cwiseMin(m_pos_[m]);
     hi = hi.cwiseMax(m_pos_[m]);
   }
-  std::vector<Pair> fresh;
+  // The new list is built in the buffers of the last build (kept for their capacity: a list of tens of
+  // thousands of pairs, built every few dozen steps, would otherwise be allocated and paged in anew).
+  std::vector<Pair>& fresh = pairs_next_;
+  fresh.clear();
   if (nm > 0) {
     double cell = 2 * rmax + skin_;
     Vec3 extent = hi - lo;
@@ -995,26 +998,36 @@ void System::rebuild() {
       dims = dims_for(cell);
     }
     const long ncell = dims[0] * dims[1] * dims[2];
-    std::vector<int> cell_of(nm), cell_start(ncell + 1, 0), sorted(nm);
+    std::vector<int>& cell_of = cell_of_;
+    std::vector<int>& cell_start = cell_start_;
+    std::vector<int>& sorted = cell_sorted_;
+    cell_of.resize(static_cast<size_t>(nm));
+    sorted.resize(static_cast<size_t>(nm));
+    cell_start.assign(static_cast<size_t>(ncell) + 1, 0);
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
     for (int m = 0; m < nm; ++m) {
       const Vec3 r = (m_pos_[m] - lo) / cell;
       const long cx = std::min<long>(dims[0] - 1, static_cast<long>(r.x()));
       const long cy = std::min<long>(dims[1] - 1, static_cast<long>(r.y()));
       const long cz = std::min<long>(dims[2] - 1, static_cast<long>(r.z()));
       cell_of[m] = static_cast<int>((cz * dims[1] + cy) * dims[0] + cx);
-      ++cell_start[cell_of[m] + 1];
     }
+    for (int m = 0; m < nm; ++m) ++cell_start[cell_of[m] + 1];
     for (long c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
     {
       std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
       for (int m = 0; m < nm; ++m) sorted[fill[cell_of[m]]++] = m;
     }
     const int nthreads = settings_.threads;
-    std::vector<std::vector<Pair>> per_thread(nthreads);
+    std::vector<std::vector<Pair>>& per_thread = found_;
+    per_thread.resize(static_cast<size_t>(nthreads));
+    std::vector<size_t> offset(static_cast<size_t>(nthreads) + 1, 0);
     const double skin = skin_;
 #pragma omp parallel num_threads(nthreads) if (nthreads > 1)
     {
-      auto& out = per_thread[omp_get_thread_num()];
+      const int t = omp_get_thread_num();
+      auto& out = per_thread[t];
+      out.clear();
 #pragma omp for schedule(static)
       for (int a = 0; a < nm; ++a) {
         const int c = cell_of[a];
@@ -1032,11 +1045,14 @@ void System::rebuild() {
               }
             }
       }
+      // Each thread copies its own finds into place, in thread order.
+#pragma omp single
+      {
+        for (int k = 0; k < nthreads; ++k) offset[k + 1] = offset[k] + per_thread[k].size();
+        fresh.resize(offset[nthreads]);
+      }
+      std::copy(out.begin(), out.end(), fresh.begin() + static_cast<std::ptrdiff_t>(offset[t]));
     }
-    size_t total = 0;
-    for (auto& v : per_thread) total += v.size();
-    fresh.reserve(total);
-    for (auto& v : per_thread) fresh.insert(fresh.end(), v.begin(), v.end());
   }
   // Members are stored body by body, so body(a) <= body(b) whenever a < b.
   auto key_less = [](const Pair& x, const Pair& y) {
@@ -1063,13 +1079,22 @@ void System::rebuild() {
   if (!std::is_sorted(pairs_.begin(), pairs_.end(), key_less))
     std::sort(pairs_.begin(), pairs_.end(), key_less);
   {
-    size_t j = 0;
-    for (Pair& p : fresh) {
-      while (j < pairs_.size() && key_less(pairs_[j], p)) ++j;
-      if (j < pairs_.size() && pairs_[j].a == p.a && pairs_[j].b == p.b) p.history = pairs_[j].history;
+    // In chunks, one per thread, each starting where its first pair falls in the previous list.
+    const std::int64_t nfresh = static_cast<std::int64_t>(fresh.size());
+    const int nchunks = std::max(1, settings_.threads);
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
+    for (int k = 0; k < nchunks; ++k) {
+      const std::int64_t q0 = nfresh * k / nchunks, q1 = nfresh * (k + 1) / nchunks;
+      if (q0 == q1) continue;
+      auto j = std::lower_bound(pairs_.begin(), pairs_.end(), fresh[q0], key_less);
+      for (std::int64_t q = q0; q < q1; ++q) {
+        Pair& p = fresh[q];
+        while (j != pairs_.end() && key_less(*j, p)) ++j;
+        if (j != pairs_.end() && j->a == p.a && j->b == p.b) p.history = j->history;
+      }
     }
   }
-  pairs_ = std::move(fresh);
+  std::swap(pairs_, pairs_next_);
   pair_side_.resize(2 * pairs_.size());
   pair_touch_.assign(pairs_.size(), 0);
   pair_geometry_.resize(pairs_.size());

@@ -206,6 +206,11 @@ class System {
   };
   Pair make_pair(int a, int b) const;
   std::vector<Pair> pairs_;
+  // Scratch of the list build, kept between builds for its capacity: the next list, each thread's
+  // finds, and the cell list (cell of each member, CSR of the members by cell).
+  std::vector<Pair> pairs_next_;
+  std::vector<std::vector<Pair>> found_;
+  std::vector<int> cell_of_, cell_start_, cell_sorted_;
   std::vector<int> group_start_;  // pairs [group_start_[g], group_start_[g+1]) share a body pair
   // Force blocks, one per thread: block k holds bodies [block_body_[k], block_body_[k+1]) (contiguous
   // in spatial order, about equal shares of the listed pairs) and the groups whose body a is among
