@@ -22,6 +22,19 @@ std::string fmt_vec(const Vec3& v) {
   return s.str();
 }
 
+// The principal axis k whose two companions have equal moments (a symmetric top), or -1. An isotropic
+// body counts as none: its rotation needs no splitting at all.
+int symmetry_axis(const Vec3& inertia) {
+  auto equal = [](double a, double b) { return std::abs(a - b) <= 1e-12 * std::max(a, b); };
+  const bool xy = equal(inertia.x(), inertia.y()), yz = equal(inertia.y(), inertia.z()),
+             xz = equal(inertia.x(), inertia.z());
+  if (xy && yz) return -1;
+  if (xy) return 2;
+  if (yz) return 0;
+  if (xz) return 1;
+  return -1;
+}
+
 // Free rigid rotation over h by the symmetric splitting of Dullweber, Leimkuhler and McLachlan:
 // rotations about the principal axes in the order 1, 2, 3, 2, 1. Each sub-rotation by phi = L_k/I_k tau
 // uses the Cayley quaternion (1, phi/2 e_k)/|.|, a rotation by 2 atan(phi/2) = phi (1 - phi^2/12 ...):
@@ -48,6 +61,39 @@ void free_rotation(Quat& q, const Vec3& angmom_world, const Vec3& inv_inertia, d
   sub(2, h);
   sub(1, 0.5 * h);
   sub(0, 0.5 * h);
+  q.normalize();
+}
+
+// The unit quaternion of a rotation by `angle` about the unit vector `axis`. For the small angles of a
+// DEM step the half-angle sine and cosine come from their Taylor series (to within rounding below
+// 0.05 rad, where the next terms are under 1e-17), which is cheaper than std::sin and std::cos.
+Quat rotation_quaternion(double angle, const Vec3& axis) {
+  const double t = 0.5 * angle;
+  double c, sn;
+  if (std::abs(t) < 0.05) {
+    const double t2 = t * t;
+    c = 1.0 - t2 * (0.5 - t2 * (1.0 / 24.0 - t2 * (1.0 / 720.0)));
+    sn = t * (1.0 - t2 * (1.0 / 6.0 - t2 * (1.0 / 120.0 - t2 * (1.0 / 5040.0))));
+  } else {
+    c = std::cos(t);
+    sn = std::sin(t);
+  }
+  return Quat(c, sn * axis.x(), sn * axis.y(), sn * axis.z());
+}
+
+// Exact free rotation over h of a symmetric top (principal moments I1 = I2 about the two axes other
+// than k, I3 about k): the body precesses about its constant angular momentum L at |L| / I1 and spins
+// about its own axis k at (1/I3 - 1/I1) L.e_k, and the two motions compose as
+// q(h) = exp(precession) q exp(spin), the first a world rotation, the second a body one. A stem piece
+// is such a top; this takes two small rotations instead of the five of the general splitting.
+void symmetric_top_rotation(Quat& q, const Vec3& angmom_world, const Vec3& inv_inertia, int k,
+                            const Vec3& axis_world, double h) {
+  const double l = angmom_world.norm();
+  if (l == 0) return;
+  const double inv_1 = inv_inertia[(k + 1) % 3], inv_3 = inv_inertia[k];
+  const Quat precession = rotation_quaternion(l * inv_1 * h, angmom_world / l);
+  const Quat spin = rotation_quaternion((inv_3 - inv_1) * axis_world.dot(angmom_world) * h, Vec3::Unit(k));
+  q = precession * q * spin;
   q.normalize();
 }
 
@@ -521,6 +567,7 @@ int System::add_body(int template_id, int material, const Vec3& position, const 
   b_centred_.push_back(t.members.size() == 1 && t.members[0].offset.squaredNorm() == 0);
   b_isotropic_.push_back(std::abs(I.x() - I.y()) <= 1e-12 * I.x() &&
                          std::abs(I.x() - I.z()) <= 1e-12 * I.x());
+  b_symmetry_axis_.push_back(static_cast<signed char>(symmetry_axis(I)));
   // Angular momentum in the world frame: L = R I R^T omega.
   const Vec3 wb = quat_.back().conjugate() * angular_velocity;
   angmom_.push_back(quat_.back() * Vec3(I.x() * wb.x(), I.y() * wb.y(), I.z() * wb.z()));
@@ -601,6 +648,7 @@ void System::remove_bodies(const std::function<bool(int)>& pred) {
   compact_b(b_contacts_);
   compact_b(b_wall_contacts_);
   compact_b(b_isotropic_);
+  compact_b(b_symmetry_axis_);
   compact_b(b_centred_);
   compact_b(b_wall_mask_);
   const int nm = num_members();
@@ -884,6 +932,7 @@ void System::sort_bodies() {
   permute(b_contacts_, order);
   permute(b_wall_contacts_, order);
   permute(b_isotropic_, order);
+  permute(b_symmetry_axis_, order);
   permute(b_centred_, order);
   permute(b_wall_mask_, order);
   for (int k = 0, first = 0; k < nb; ++k) {
@@ -1182,13 +1231,17 @@ void System::kick_body(int i, double h, const Mat3& r) {
   angmom_[i] += tr * (h * scale);
 }
 
-void System::drift_body(int i, double h) {
+void System::drift_body(int i, double h, const Mat3& r) {
   pos_[i] += vel_[i] * h;
   if (b_centred_[i] && b_isotropic_[i]) {
     // A plain sphere: its orientation is only output, so it turns by the normalised first-order
     // quaternion of omega h (exact to second order in the angle) instead of an exact sin/cos rotation.
     const Vec3 half = angmom_[i] * (0.5 * h * inv_inertia_[i].x());
     quat_[i] = (Quat(1.0, half.x(), half.y(), half.z()) * quat_[i]).normalized();
+    return;
+  }
+  if (const int k = b_symmetry_axis_[i]; k >= 0) {
+    symmetric_top_rotation(quat_[i], angmom_[i], inv_inertia_[i], k, r.col(k), h);
     return;
   }
   free_rotation(quat_[i], angmom_[i], inv_inertia_[i], h);
@@ -1221,7 +1274,7 @@ double System::advance_body(int i, double h, bool close_previous) {
   // The previous step's closing half kick and this step's opening one use the same forces, so they
   // are one full kick (leapfrog); the rolling-torque clamp then limits the full step's spin change.
   kick_body(i, close_previous ? h : 0.5 * h, r_before);
-  drift_body(i, h);
+  drift_body(i, h, r_before);  // the kick does not turn the body: r_before is still its rotation
   const Mat3 r_after = rotation_of(i);
   body_kinematics(i, r_after);
   return place_members(i, r_after);

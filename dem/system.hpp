@@ -153,7 +153,7 @@ class System {
   void sort_bodies();
   void update_members();
   DEMCAL_ALWAYS_INLINE inline void kick_body(int i, double h, const Mat3& r);
-  DEMCAL_ALWAYS_INLINE inline void drift_body(int i, double h);
+  DEMCAL_ALWAYS_INLINE inline void drift_body(int i, double h, const Mat3& r);  // r: its rotation now
   void kick(double h);
   double advance_bodies(double h, bool close_previous);
   // One body's part of advance_bodies; returns its largest squared member displacement since the
@@ -184,7 +184,8 @@ class System {
   std::vector<Vec3> inv_inertia_;  // its inverse, so the integrator multiplies instead of dividing
   std::vector<int> tmpl_, mat_, b_first_, b_count_, b_contacts_, b_wall_contacts_;
   std::vector<char> b_isotropic_;
-  std::vector<char> b_centred_;  // a single member at the centre of mass (a plain sphere)
+  std::vector<signed char> b_symmetry_axis_;  // symmetric top about this principal axis, or -1
+  std::vector<char> b_centred_;               // a single member at the centre of mass (a plain sphere)
 
   // Members.
   std::vector<int> m_body_;

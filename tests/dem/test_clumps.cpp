@@ -81,8 +81,11 @@ TEST_CASE("torque-free rotation of an asymmetric clump conserves energy and angu
   st.gravity = Vec3::Zero();
   st.timestep = 1e-5;
   System s(stem_steel_table(p), st);
-  const int t = s.add_template(make_stem(stem_preset(StemResolution::coarse, 7e-3, 20e-3)));
-  // Spin mostly about the intermediate-free axis pair with a tumble component.
+  // Three different principal moments (a stem is a symmetric top, which has a rotation of its own).
+  ClumpTemplate block = make_stem(stem_preset(StemResolution::coarse, 7e-3, 20e-3));
+  block.principal_inertia = Vec3(1.0, 2.0, 3.5) * block.principal_inertia.minCoeff();
+  const int t = s.add_template(block);
+  // Spin mostly about the axis of the largest moment with a tumble component.
   s.add_body(t, 0, Vec3::Zero(), Quat::Identity(), Vec3::Zero(), Vec3(3.0, 0.5, 20.0));
   const double e0 = s.rotational_kinetic_energy();
   const Quat q0 = s.orientation(0);
@@ -97,6 +100,41 @@ TEST_CASE("torque-free rotation of an asymmetric clump conserves energy and angu
   CHECK(s.rotational_kinetic_energy() == Approx(e0).epsilon(1e-4));
   CHECK((angmom() - l0).norm() < 1e-9 * l0.norm());
   CHECK(s.orientation(0).angularDistance(q0) > 0.1);  // it did rotate
+}
+
+TEST_CASE("a free stem precesses as Euler's equations of a symmetric top say", "[dem][clump]") {
+  // With I1 = I2 about the axes across the stem and I3 about its axis k, the spin about the axis stays
+  // constant and the cross component turns in the body frame at Omega = (I1 - I3) w3 / I1.
+  PairProperties p;
+  SystemSettings st;
+  st.gravity = Vec3::Zero();
+  st.timestep = 1e-5;
+  System s(stem_steel_table(p), st);
+  const ClumpTemplate stem = make_stem(stem_preset(StemResolution::coarse, 7e-3, 20e-3));
+  const Vec3 I = stem.principal_inertia;
+  int k = 0;
+  for (int a = 0; a < 3; ++a)
+    if (std::abs(I[(a + 1) % 3] - I[(a + 2) % 3]) < 1e-12 * I.maxCoeff()) k = a;
+  const int i1 = (k + 1) % 3, i2 = (k + 2) % 3;
+  REQUIRE(std::abs(I[k] - I[i1]) > 0.1 * I[k]);  // a real top, not a sphere
+  Vec3 w0_body = Vec3::Zero();
+  w0_body[k] = 40.0;
+  w0_body[i1] = 6.0;
+  w0_body[i2] = -2.0;
+  const Quat q0(Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()));
+  s.add_body(s.add_template(stem), 0, Vec3::Zero(), q0, Vec3::Zero(), q0 * w0_body);
+  const double omega = (I[i1] - I[k]) * w0_body[k] / I[i1];
+  const int n = 30000;  // 0.3 s, several precession periods
+  s.step(n);
+  const double t = n * st.timestep;
+  const Vec3 w_body = s.orientation(0).conjugate() * s.angular_velocity(0);
+  Vec3 expected;
+  expected[k] = w0_body[k];
+  expected[i1] = w0_body[i1] * std::cos(omega * t) + w0_body[i2] * std::sin(omega * t);
+  expected[i2] = w0_body[i2] * std::cos(omega * t) - w0_body[i1] * std::sin(omega * t);
+  INFO("body-frame omega " << w_body.transpose() << ", expected " << expected.transpose());
+  CHECK(std::abs(omega * t) > 2 * kPi);
+  CHECK((w_body - expected).norm() < 1e-6 * w0_body.norm());
 }
 
 namespace {
