@@ -56,8 +56,8 @@ ReposeSettings read_settings(const Config& cfg) {
   const Range speed{1e-6, 10.0, "a speed in m/s > 0"};
   const Range duration{1e-4, 100.0, "a simulated time in s"};
   ReposeSettings s;
-  s.cylinder_diameter = cfg.get_double("rig.cylinder_diameter", 0.08, length);
-  s.cylinder_height = cfg.get_double("rig.cylinder_height", 0.12, length);
+  s.cylinder_diameter = cfg.get_double("rig.cylinder_diameter", 0.2, length);
+  s.cylinder_height = cfg.get_double("rig.cylinder_height", 0.2, length);
   s.cylinder_material = cfg.get_string("rig.cylinder_material", "steel");
   s.plate_material = cfg.get_string("rig.plate_material", "steel");
   const bool by_count = cfg.has("rig.pieces"), by_mass = cfg.has("rig.fill_mass");
@@ -66,7 +66,7 @@ ReposeSettings read_settings(const Config& cfg) {
   if (by_mass)
     s.fill_mass = cfg.get_double("rig.fill_mass", Range{1e-6, 1e3, "a fill mass in kg > 0"});
   else
-    s.pieces = cfg.get_int("rig.pieces", 300, Range{1, 1e6, "a number of pieces >= 1"});
+    s.pieces = cfg.get_int("rig.pieces", 4000, Range{1, 1e6, "a number of pieces >= 1"});
   s.fill_column_height = cfg.get_double("rig.fill_column_height", 0.3, length);
   s.fill_attempts = static_cast<int>(cfg.get_int("rig.fill_attempts", 2000, Range{1, 1e6, "a count >= 1"}));
   s.fill_clearance = cfg.get_double("rig.fill_clearance", 0.0, Range{0.0, 0.1, "a gap in m >= 0"});
@@ -79,7 +79,7 @@ ReposeSettings read_settings(const Config& cfg) {
   s.rest_rms_speed = cfg.get_double("rig.rest_rms_speed", 0.01, speed);
   s.rest_max_time = cfg.get_double("rig.rest_max_time", 2.0, duration);
   s.check_interval = cfg.get_double("rig.check_interval", 0.005, Range{1e-5, 1.0, "a time in s"});
-  s.plate_diameter = cfg.get_double("rig.plate_diameter", 0.5, length);
+  s.plate_diameter = cfg.get_double("rig.plate_diameter", 0.6, length);
   s.heap.band_low = cfg.get_double("rig.band_low", 0.2, Range{0.0, 1.0, "a fraction of the heap height"});
   s.heap.band_high = cfg.get_double("rig.band_high", 0.8, Range{0.0, 1.0, "a fraction of the heap height"});
   if (!(s.heap.band_low < s.heap.band_high))
