@@ -9,6 +9,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "dem/parallel.hpp"
 #include "dem/timestep.hpp"
 
 namespace demcal::dem {
@@ -461,15 +462,15 @@ struct System::Impl {
     const int ncross = static_cast<int>(s.cross_groups_.size());
     const int nblocks = static_cast<int>(s.block_body_.size()) - 1;
     double d2 = 0;
-#pragma omp parallel num_threads(s.settings_.threads) if (s.settings_.threads > 1)
-    {
+    parallel_region(s.settings_.threads, [&] {
       WallScratch scratch(nw);
 #pragma omp for schedule(static)
       for (int c = 0; c < ncross; ++c) {
         const int g = s.cross_groups_[c];
         pair_group<Law, false>(cx, s, s.group_start_[g], s.group_start_[g + 1]);
       }
-#pragma omp for schedule(static) reduction(max : d2)
+      double moved = 0;
+#pragma omp for schedule(static) nowait
       for (int k = 0; k < nblocks; ++k) {
         block_pairs<Law>(cx, s, k);
         for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
@@ -478,9 +479,11 @@ struct System::Impl {
         }
         if (advance_h > 0)
           for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i)
-            d2 = std::max(d2, s.advance_body(i, advance_h, true));
+            moved = std::max(moved, s.advance_body(i, advance_h, true));
       }
-    }
+#pragma omp critical(demcal_forces_moved)
+      d2 = std::max(d2, moved);
+    });
     wall_reactions(s);
     return d2;
   }
@@ -832,8 +835,10 @@ double System::place_members(int i, const Mat3& r) {
 
 void System::update_members() {
   const int nb = num_bodies();
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-  for (int i = 0; i < nb; ++i) place_members(i, rotation_of(i));
+  parallel_region(settings_.threads, [&] {
+#pragma omp for schedule(static)
+    for (int i = 0; i < nb; ++i) place_members(i, rotation_of(i));
+  });
 }
 
 System::Pair System::make_pair(int a, int b) const {
@@ -1053,14 +1058,16 @@ void System::rebuild() {
     cell_of.resize(static_cast<size_t>(nm));
     sorted.resize(static_cast<size_t>(nm));
     cell_start.assign(static_cast<size_t>(ncell) + 1, 0);
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-    for (int m = 0; m < nm; ++m) {
-      const Vec3 r = (m_pos_[m] - lo) / cell;
-      const long cx = std::min<long>(dims[0] - 1, static_cast<long>(r.x()));
-      const long cy = std::min<long>(dims[1] - 1, static_cast<long>(r.y()));
-      const long cz = std::min<long>(dims[2] - 1, static_cast<long>(r.z()));
-      cell_of[m] = static_cast<int>((cz * dims[1] + cy) * dims[0] + cx);
-    }
+    parallel_region(settings_.threads, [&] {
+#pragma omp for schedule(static)
+      for (int m = 0; m < nm; ++m) {
+        const Vec3 r = (m_pos_[m] - lo) / cell;
+        const long cx = std::min<long>(dims[0] - 1, static_cast<long>(r.x()));
+        const long cy = std::min<long>(dims[1] - 1, static_cast<long>(r.y()));
+        const long cz = std::min<long>(dims[2] - 1, static_cast<long>(r.z()));
+        cell_of[m] = static_cast<int>((cz * dims[1] + cy) * dims[0] + cx);
+      }
+    });
     for (int m = 0; m < nm; ++m) ++cell_start[cell_of[m] + 1];
     for (long c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
     {
@@ -1072,8 +1079,7 @@ void System::rebuild() {
     per_thread.resize(static_cast<size_t>(nthreads));
     std::vector<size_t> offset(static_cast<size_t>(nthreads) + 1, 0);
     const double skin = skin_;
-#pragma omp parallel num_threads(nthreads) if (nthreads > 1)
-    {
+    parallel_region(nthreads, [&] {
       const int t = omp_get_thread_num();
       auto& out = per_thread[t];
       out.clear();
@@ -1101,7 +1107,7 @@ void System::rebuild() {
         fresh.resize(offset[nthreads]);
       }
       std::copy(out.begin(), out.end(), fresh.begin() + static_cast<std::ptrdiff_t>(offset[t]));
-    }
+    });
   }
   // Members are stored body by body, so body(a) <= body(b) whenever a < b.
   auto key_less = [](const Pair& x, const Pair& y) {
@@ -1118,10 +1124,12 @@ void System::rebuild() {
       if (fresh[p].body_a != fresh[p - 1].body_a) segment.push_back(p);
     segment.push_back(fresh.size());
     const int nseg = static_cast<int>(segment.size()) - 1;
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-    for (int k = 0; k < nseg; ++k)
-      std::sort(fresh.begin() + static_cast<std::ptrdiff_t>(segment[k]),
-                fresh.begin() + static_cast<std::ptrdiff_t>(segment[k + 1]), key_less);
+    parallel_region(settings_.threads, [&] {
+#pragma omp for schedule(static)
+      for (int k = 0; k < nseg; ++k)
+        std::sort(fresh.begin() + static_cast<std::ptrdiff_t>(segment[k]),
+                  fresh.begin() + static_cast<std::ptrdiff_t>(segment[k + 1]), key_less);
+    });
   }
   // Carry contact histories over by a sorted merge with the previous list (sorted as built, unless
   // the bodies were re-sorted since).
@@ -1131,17 +1139,19 @@ void System::rebuild() {
     // In chunks, one per thread, each starting where its first pair falls in the previous list.
     const std::int64_t nfresh = static_cast<std::int64_t>(fresh.size());
     const int nchunks = std::max(1, settings_.threads);
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-    for (int k = 0; k < nchunks; ++k) {
-      const std::int64_t q0 = nfresh * k / nchunks, q1 = nfresh * (k + 1) / nchunks;
-      if (q0 == q1) continue;
-      auto j = std::lower_bound(pairs_.begin(), pairs_.end(), fresh[q0], key_less);
-      for (std::int64_t q = q0; q < q1; ++q) {
-        Pair& p = fresh[q];
-        while (j != pairs_.end() && key_less(*j, p)) ++j;
-        if (j != pairs_.end() && j->a == p.a && j->b == p.b) p.history = j->history;
+    parallel_region(settings_.threads, [&] {
+#pragma omp for schedule(static)
+      for (int k = 0; k < nchunks; ++k) {
+        const std::int64_t q0 = nfresh * k / nchunks, q1 = nfresh * (k + 1) / nchunks;
+        if (q0 == q1) continue;
+        auto j = std::lower_bound(pairs_.begin(), pairs_.end(), fresh[q0], key_less);
+        for (std::int64_t q = q0; q < q1; ++q) {
+          Pair& p = fresh[q];
+          while (j != pairs_.end() && key_less(*j, p)) ++j;
+          if (j != pairs_.end() && j->a == p.a && j->b == p.b) p.history = j->history;
+        }
       }
-    }
+    });
   }
   std::swap(pairs_, pairs_next_);
   pair_side_.resize(2 * pairs_.size());
@@ -1158,8 +1168,7 @@ void System::rebuild() {
   // Candidate walls per body: the wall comes within the skin of the body's bounding sphere (the
   // geometry's own query, so an infinite plane is a candidate only for bodies near it).
   const int nw = num_walls();
-#pragma omp parallel num_threads(settings_.threads) if (settings_.threads > 1)
-  {
+  parallel_region(settings_.threads, [&] {
     std::vector<WallHit> hits;
 #pragma omp for schedule(static)
     for (int i = 0; i < nb; ++i) {
@@ -1173,7 +1182,7 @@ void System::rebuild() {
       }
       b_wall_mask_[i] = mask;
     }
-  }
+  });
   build_force_blocks();  // after the wall candidates, which weigh in the blocks' shares
   m_pos_at_build_ = m_pos_;
   wall_moved_ = 0;
@@ -1198,9 +1207,11 @@ template <class BodyFunction>
 void System::for_each_body_by_block(BodyFunction&& f) {
   const std::vector<int>& blocks = thread_blocks();
   const int nblocks = static_cast<int>(blocks.size()) - 1;
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (settings_.threads > 1)
-  for (int k = 0; k < nblocks; ++k)
-    for (int i = blocks[k]; i < blocks[k + 1]; ++i) f(i);
+  parallel_region(settings_.threads, [&] {
+#pragma omp for schedule(static)
+    for (int k = 0; k < nblocks; ++k)
+      for (int i = blocks[k]; i < blocks[k + 1]; ++i) f(i);
+  });
 }
 
 void System::compute_forces(bool kinematics_ready) {
@@ -1313,11 +1324,15 @@ double System::advance_bodies(double h, bool close_previous) {
   double d2 = 0;
   const std::vector<int>& blocks = thread_blocks();
   const int nblocks = static_cast<int>(blocks.size()) - 1;
-#pragma omp parallel for schedule(static) reduction(max   \
-                                                    : d2) \
-    num_threads(settings_.threads) if (settings_.threads > 1)
-  for (int k = 0; k < nblocks; ++k)
-    for (int i = blocks[k]; i < blocks[k + 1]; ++i) d2 = std::max(d2, advance_body(i, h, close_previous));
+  parallel_region(settings_.threads, [&] {
+    double moved = 0;
+#pragma omp for schedule(static) nowait
+    for (int k = 0; k < nblocks; ++k)
+      for (int i = blocks[k]; i < blocks[k + 1]; ++i)
+        moved = std::max(moved, advance_body(i, h, close_previous));
+#pragma omp critical(demcal_advance_moved)
+    d2 = std::max(d2, moved);
+  });
   return std::sqrt(d2);
 }
 
