@@ -1,5 +1,5 @@
 #pragma once
-// Runs job(0..n-1) on a pool of threads. Each job writes only its own result slot, so what callers gather
+// Runs job(0..n-1) on a pool of plain threads (the calling one among them). Each job writes only its own result slot, so what callers gather
 // afterwards does not depend on the thread count. The first failing job (by index, not by time) has its
 // exception rethrown once all jobs have ended.
 #include <cstddef>

@@ -218,6 +218,35 @@ TEST_CASE("one, two and three threads give identical trajectories", "[dem][threa
   }
 }
 
+TEST_CASE("one-thread systems stepped inside a caller's OpenMP team give their numbers alone",
+          "[dem][threads]") {
+  // A one-thread system runs its loops as plain calls, but inside a caller's team (one system per
+  // thread) its loops must not be shared out among the team's threads.
+  auto run = [](int seed) {
+    SystemSettings st;
+    st.threads = 1;
+    auto owned = pile_on_floor(st);
+    System& s = *owned;
+    for (int i = 0; i < 12; ++i) {
+      const Vec3 pos(0.004 * (i % 3) + 1e-4 * seed, 0.004 * ((i / 3) % 2), 0.006 + 0.009 * (i / 6));
+      s.add_body(kPileStem, 0, pos, Quat(Eigen::AngleAxisd(0.3 * i + seed, Vec3(1, 2, 3).normalized())),
+                 Vec3(0, 0, -0.2));
+    }
+    s.step(2000);
+    std::vector<double> state;
+    for (int i = 0; i < s.num_bodies(); ++i)
+      for (int k = 0; k < 3; ++k) state.push_back(s.position(i)[k]);
+    return state;
+  };
+  const std::vector<double> alone0 = run(0), alone1 = run(1);
+  std::vector<std::vector<double>> in_team(2);
+#pragma omp parallel for num_threads(2) schedule(static)
+  for (int k = 0; k < 2; ++k) in_team[k] = run(k);
+  CHECK(in_team[0] == alone0);
+  CHECK(in_team[1] == alone1);
+  CHECK(alone0 != alone1);
+}
+
 TEST_CASE("the engine's spatial order keeps ids on their bodies", "[dem][order]") {
   // Pieces that only ever touch the floor, added top layer first so that the spatial order (z last) is
   // not the id order: re-sorting every 10 steps must give bit-identical trajectories per id, since
