@@ -240,3 +240,26 @@ TEST_CASE("the repose angle rises with stem-stem rolling friction", "[repose][ri
   INFO("rolling friction 0: " << low << " deg, 0.2: " << high << " deg");
   CHECK(high > low + 4.0);
 }
+
+TEST_CASE("the shipped heaps load, and the bench-sized one runs at a tenth of the stem moduli",
+          "[repose][rig]") {
+  const std::string dir = std::string(DEMCAL_SOURCE_DIR) + "/experiments/paper/";
+  const Config materials = Config::load(dir + "materials.toml");
+  const double measured_shear = materials.get_double("materials.stem.shear_modulus");
+  RunContext ctx;
+  ctx.seed = 3;
+  double bench_step = 0, calibration_step = 0;
+  for (const char* name : {"repose.toml", "repose-calibration.toml"}) {
+    INFO(name);
+    Config cfg = Config::load(dir + name);
+    cfg.set("rig.pieces", "12");  // every shipped key is read and checked; the fill is only a token
+    const RigResult r = run_repose(cfg, ctx);
+    CHECK(r.observables.at("pieces") + r.info.at("pieces_removed").get<double>() == 12);
+    (std::string(name) == "repose.toml" ? bench_step : calibration_step) =
+        r.info.at("timestep_s").get<double>();
+  }
+  CHECK(Config::load(dir + "repose.toml").get_double("materials.stem.shear_modulus") ==
+        Approx(0.1 * measured_shear));
+  // The Rayleigh step grows as 1/sqrt(G): sqrt(10) for a tenth of the modulus.
+  CHECK(bench_step / calibration_step == Approx(std::sqrt(10.0)).epsilon(0.02));
+}
