@@ -98,6 +98,15 @@ void symmetric_top_rotation(Quat& q, const Vec3& angmom_world, const Vec3& inv_i
   q.normalize();
 }
 
+// The share of a rolling-resistance impulse that changes the angular velocity w (not zero) by dw which
+// the kick applies: all of it, unless it would reverse the spin within the step, then just enough to
+// stop it along w.
+DEMCAL_ALWAYS_INLINE inline double rolling_stop_scale(const Vec3& w, const Vec3& dw) {
+  const double wn = w.norm();
+  const double along = -dw.dot(w) / wn;  // reduction of |omega| along its direction
+  return along > wn ? wn / along : 1.0;
+}
+
 // I^-1 v in the world frame for a body with rotation matrix r and inverse principal inertia `inv_inertia`.
 DEMCAL_ALWAYS_INLINE inline Vec3 world_inverse_inertia_times(const Mat3& r, const Vec3& inv_inertia,
                                                              const Vec3& v) {
@@ -1233,13 +1242,10 @@ void System::kick_body(int i, double h, const Mat3& r) {
   const Vec3 tr = rolling_torque_[i];
   if (tr.squaredNorm() == 0) return;
   const Vec3 w = omega_with(i, r);
-  const double wn = w.norm();
-  if (wn == 0) return;
+  if (w.squaredNorm() == 0) return;
   const Vec3 dw = b_isotropic_[i] ? Vec3(tr * (h * inv_inertia_[i].x()))
                                   : world_inverse_inertia_times(r, inv_inertia_[i], tr * h);
-  const double along = -dw.dot(w) / wn;  // reduction of |omega| along its direction
-  const double scale = along > wn ? wn / along : 1.0;
-  angmom_[i] += tr * (h * scale);
+  angmom_[i] += tr * (h * rolling_stop_scale(w, dw));
 }
 
 void System::drift_body(int i, double h, const Mat3& r) {
@@ -1300,13 +1306,7 @@ double System::advance_sphere(int i, double kick_h, double h) {
   const Vec3 tr = rolling_torque_[i];
   if (tr.squaredNorm() != 0) {  // the clamp of kick_body
     const Vec3 w = angmom_[i] * inv_i;
-    const double wn = w.norm();
-    if (wn != 0) {
-      const Vec3 dw = tr * (kick_h * inv_i);
-      const double along = -dw.dot(w) / wn;
-      const double scale = along > wn ? wn / along : 1.0;
-      angmom_[i] += tr * (kick_h * scale);
-    }
+    if (w.squaredNorm() != 0) angmom_[i] += tr * (kick_h * rolling_stop_scale(w, tr * (kick_h * inv_i)));
   }
   pos_[i] += vel_[i] * h;
   const Vec3 half = angmom_[i] * (0.5 * h * inv_i);  // drift_body's first-order quaternion
