@@ -1,17 +1,14 @@
 #include "experiments/rig.hpp"
-#include "experiments/rigs/builtin_rigs.hpp"
-
-#include <omp.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <exception>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
-#include <thread>
 
+#include "experiments/parallel_for.hpp"
+#include "experiments/rigs/builtin_rigs.hpp"
 #include "experiments/seeds.hpp"
 
 namespace demcal::experiments {
@@ -113,54 +110,38 @@ ReplicateSummary run_replicates(const Config& cfg, std::uint64_t seed, int repli
   // The rig name is read on a private copy, so the per-replicate copies carry that key as used.
   Config base = cfg;
   const RigFunction& rig = find_rig(rig_name(base));
-  if (threads <= 0) threads = omp_get_max_threads();
 
   ReplicateSummary summary;
   summary.seeds.resize(replicates);
   for (int i = 0; i < replicates; ++i) summary.seeds[i] = derive_seed(seed, static_cast<std::uint64_t>(i));
   summary.replicates.resize(replicates);
-  std::vector<std::exception_ptr> errors(replicates);
   std::mutex progress_mutex;
   int done = 0;
-  std::atomic<int> next{0};
-
-  // Plain threads pulling replicate indices: each slot is written by exactly one worker, so the
-  // gathered order is the replicate order whatever the thread count. (std::thread rather than an
-  // OpenMP team keeps the engine's own OpenMP use inside a rig independent of this level.)
-  auto worker = [&] {
-    for (int i = next++; i < replicates; i = next++) {
+  // Each slot is written by exactly one job, so the gathered order is the replicate order whatever
+  // the thread count. Progress is reported after every replicate, failed or not; a failure (of the
+  // rig, else of the callback) surfaces as that replicate's error.
+  parallel_for(static_cast<std::size_t>(replicates), threads, [&](std::size_t i) {
+    std::exception_ptr error;
+    try {
+      const Config copy = base;
+      RunContext context;
+      context.seed = summary.seeds[i];
+      context.threads = 1;
+      if (!vtk_dir.empty()) context.vtk_dir = vtk_dir + "/replicate-" + std::to_string(i);
+      summary.replicates[i] = rig(copy, context);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    if (progress) {
+      std::lock_guard lock(progress_mutex);
       try {
-        const Config copy = base;
-        RunContext context;
-        context.seed = summary.seeds[i];
-        context.threads = 1;
-        if (!vtk_dir.empty()) context.vtk_dir = vtk_dir + "/replicate-" + std::to_string(i);
-        summary.replicates[i] = rig(copy, context);
+        progress(++done, replicates);
       } catch (...) {
-        errors[i] = std::current_exception();
-      }
-      if (progress) {
-        std::lock_guard lock(progress_mutex);
-        try {
-          progress(++done, replicates);
-        } catch (...) {
-          if (!errors[i]) errors[i] = std::current_exception();
-        }
+        if (!error) error = std::current_exception();
       }
     }
-  };
-  const int workers = std::min(threads, replicates);
-  if (workers == 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    pool.reserve(workers);
-    for (int t = 0; t < workers; ++t) pool.emplace_back(worker);
-    for (std::thread& t : pool) t.join();
-  }
-
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
+    if (error) std::rethrow_exception(error);
+  });
   summary.observables = summarise(summary.replicates);
   return summary;
 }

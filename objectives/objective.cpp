@@ -6,8 +6,8 @@
 #include <set>
 #include <stdexcept>
 
+#include "experiments/parallel_for.hpp"
 #include "experiments/seeds.hpp"
-#include "objectives/parallel_for.hpp"
 
 namespace demcal::objectives {
 
@@ -199,7 +199,7 @@ std::vector<Evaluation> StudyObjective::batch(const std::vector<Eigen::VectorXd>
   }
 
   std::vector<EvaluationStore::Outcome> outcomes(jobs.size());
-  parallel_for(jobs.size(), options_.threads, [&](std::size_t j) {
+  experiments::parallel_for(jobs.size(), options_.threads, [&](std::size_t j) {
     const RunRequest& request = jobs[j];
     try {
       outcomes[j] = store_->get_or_run(job_keys[j], request, [&] { return run_(request); });

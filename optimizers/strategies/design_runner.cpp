@@ -5,8 +5,8 @@
 #include <map>
 #include <stdexcept>
 
+#include "experiments/parallel_for.hpp"
 #include "experiments/seeds.hpp"
-#include "objectives/parallel_for.hpp"
 
 namespace demcal::optimizers {
 
@@ -68,7 +68,7 @@ std::vector<objectives::ObservableStats> run_design(const StrategyContext& conte
   }
 
   std::vector<objectives::Observables> results(jobs.size());
-  objectives::parallel_for(jobs.size(), context.threads, [&](std::size_t j) {
+  experiments::parallel_for(jobs.size(), context.threads, [&](std::size_t j) {
     try {
       results[j] = context.ledger.run(jobs[j]);
     } catch (const std::exception& e) {

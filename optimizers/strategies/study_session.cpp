@@ -4,7 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "objectives/parallel_for.hpp"
+#include "experiments/parallel_for.hpp"
 #include "objectives/rig_evaluator.hpp"
 #include "optimizers/direct/nlopt_minimizer.hpp"
 #include "optimizers/strategies/direct_strategy.hpp"
@@ -74,7 +74,7 @@ SessionResult run_session(const StudyDefinition& definition, const std::vector<S
   SessionResult session;
   session.definition = definition;
   session.threads =
-      objectives::resolve_thread_count(options.threads >= 0 ? options.threads : definition.threads);
+      experiments::resolve_thread_count(options.threads >= 0 ? options.threads : definition.threads);
 
   auto store = options.out_dir.empty() ? objectives::EvaluationStore::in_memory()
                                        : objectives::EvaluationStore::open(options.out_dir);

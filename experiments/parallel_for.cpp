@@ -1,4 +1,4 @@
-#include "objectives/parallel_for.hpp"
+#include "experiments/parallel_for.hpp"
 
 #include <omp.h>
 
@@ -8,7 +8,7 @@
 #include <thread>
 #include <vector>
 
-namespace demcal::objectives {
+namespace demcal::experiments {
 
 int resolve_thread_count(int threads) { return threads > 0 ? threads : std::max(1, omp_get_max_threads()); }
 
@@ -17,7 +17,8 @@ void parallel_for(std::size_t n, int threads, const std::function<void(std::size
   const std::size_t team = std::min<std::size_t>(n, static_cast<std::size_t>(resolve_thread_count(threads)));
   std::vector<std::exception_ptr> errors(n);
   // Plain threads pulling the next index (dynamic scheduling: rig runs differ widely in cost). Not an
-  // OpenMP team: the engine inside each job runs its one-thread regions as plain calls only outside one.
+  // OpenMP team: the engine inside each job runs its one-thread regions as plain calls only outside one
+  // (dem/parallel.hpp).
   std::atomic<std::size_t> next{0};
   auto worker = [&] {
     for (std::size_t j = next++; j < n; j = next++) {
@@ -36,4 +37,4 @@ void parallel_for(std::size_t n, int threads, const std::function<void(std::size
     if (e) std::rethrow_exception(e);
 }
 
-}  // namespace demcal::objectives
+}  // namespace demcal::experiments
