@@ -23,12 +23,18 @@ std::string fmt_vec(const Vec3& v) {
   return s.str();
 }
 
+// Two principal moments equal to within rounding.
+bool moments_equal(double a, double b) { return std::abs(a - b) <= 1e-12 * std::max(a, b); }
+
+bool isotropic(const Vec3& inertia) {
+  return moments_equal(inertia.x(), inertia.y()) && moments_equal(inertia.x(), inertia.z());
+}
+
 // The principal axis k whose two companions have equal moments (a symmetric top), or -1. An isotropic
 // body counts as none: its rotation needs no splitting at all.
 int symmetry_axis(const Vec3& inertia) {
-  auto equal = [](double a, double b) { return std::abs(a - b) <= 1e-12 * std::max(a, b); };
-  const bool xy = equal(inertia.x(), inertia.y()), yz = equal(inertia.y(), inertia.z()),
-             xz = equal(inertia.x(), inertia.z());
+  const bool xy = moments_equal(inertia.x(), inertia.y()), yz = moments_equal(inertia.y(), inertia.z()),
+             xz = moments_equal(inertia.x(), inertia.z());
   if (xy && yz) return -1;
   if (xy) return 2;
   if (yz) return 0;
@@ -577,8 +583,7 @@ int System::add_body(int template_id, int material, const Vec3& position, const 
   inv_inertia_.push_back(t.principal_inertia.cwiseInverse());
   const Vec3& I = t.principal_inertia;
   b_centred_.push_back(t.members.size() == 1 && t.members[0].offset.squaredNorm() == 0);
-  b_isotropic_.push_back(std::abs(I.x() - I.y()) <= 1e-12 * I.x() &&
-                         std::abs(I.x() - I.z()) <= 1e-12 * I.x());
+  b_isotropic_.push_back(isotropic(I));
   b_symmetry_axis_.push_back(static_cast<signed char>(symmetry_axis(I)));
   // Angular momentum in the world frame: L = R I R^T omega.
   const Vec3 wb = quat_.back().conjugate() * angular_velocity;
@@ -1198,12 +1203,14 @@ void System::rebuild() {
   needs_rebuild_ = false;
 }
 
-void System::body_kinematics(int i, const Mat3& r) {
-  omega_[i] = omega_with(i, r);
+void System::store_spin(int i, const Vec3& omega) {
+  omega_[i] = omega;
   // Once per body rather than once per contact: the rolling arm and torque need |omega| and its axis.
-  omega_norm_[i] = omega_[i].norm();
-  omega_axis_[i] = omega_norm_[i] > 0 ? Vec3(omega_[i] / omega_norm_[i]) : Vec3::Zero();
+  omega_norm_[i] = omega.norm();
+  omega_axis_[i] = omega_norm_[i] > 0 ? Vec3(omega / omega_norm_[i]) : Vec3::Zero();
 }
+
+void System::body_kinematics(int i, const Mat3& r) { store_spin(i, omega_with(i, r)); }
 
 void System::resize_kinematics() {
   const size_t nb = pos_.size();
@@ -1311,10 +1318,8 @@ double System::advance_sphere(int i, double kick_h, double h) {
   pos_[i] += vel_[i] * h;
   const Vec3 half = angmom_[i] * (0.5 * h * inv_i);  // drift_body's first-order quaternion
   quat_[i] = (Quat(1.0, half.x(), half.y(), half.z()) * quat_[i]).normalized();
-  omega_[i] = angmom_[i] * inv_i;  // body_kinematics
-  omega_norm_[i] = omega_[i].norm();
-  omega_axis_[i] = omega_norm_[i] > 0 ? Vec3(omega_[i] / omega_norm_[i]) : Vec3::Zero();
-  const int m = b_first_[i];  // place_members
+  store_spin(i, angmom_[i] * inv_i);  // body_kinematics
+  const int m = b_first_[i];          // place_members
   m_pos_[m] = pos_[i];
   return (m_pos_[m] - m_pos_at_build_[m]).squaredNorm();
 }

@@ -142,6 +142,8 @@ class System {
   // Angular velocity from the angular momentum, with the body's rotation matrix r.
   DEMCAL_ALWAYS_INLINE inline Vec3 omega_with(int i, const Mat3& r) const;
   DEMCAL_ALWAYS_INLINE inline void body_kinematics(int i, const Mat3& r);
+  // omega_, |omega| and its axis of body i, which the contacts read.
+  DEMCAL_ALWAYS_INLINE inline void store_spin(int i, const Vec3& omega);
   void resize_kinematics();
   DEMCAL_ALWAYS_INLINE inline double place_members(int i, const Mat3& r);
   void check_state() const;
