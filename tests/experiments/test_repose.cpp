@@ -246,18 +246,19 @@ TEST_CASE("the shipped heaps load, and the bench-sized one runs at a tenth of th
   const std::string dir = std::string(DEMCAL_SOURCE_DIR) + "/experiments/paper/";
   const Config materials = Config::load(dir + "materials.toml");
   const double measured_shear = materials.get_double("materials.stem.shear_modulus");
-  RunContext ctx;
-  ctx.seed = 3;
-  double bench_step = 0, calibration_step = 0;
-  for (const char* name : {"repose.toml", "repose-calibration.toml"}) {
+  // Runs a shipped heap with a token fill (every shipped key is still read and checked); its time step.
+  auto timestep_of = [&](const std::string& name) {
     INFO(name);
     Config cfg = Config::load(dir + name);
-    cfg.set("rig.pieces", "12");  // every shipped key is read and checked; the fill is only a token
+    cfg.set("rig.pieces", "12");
+    RunContext ctx;
+    ctx.seed = 3;
     const RigResult r = run_repose(cfg, ctx);
     CHECK(r.observables.at("pieces") + r.info.at("pieces_removed").get<double>() == 12);
-    (std::string(name) == "repose.toml" ? bench_step : calibration_step) =
-        r.info.at("timestep_s").get<double>();
-  }
+    return r.info.at("timestep_s").get<double>();
+  };
+  const double bench_step = timestep_of("repose.toml"),
+               calibration_step = timestep_of("repose-calibration.toml");
   CHECK(Config::load(dir + "repose.toml").get_double("materials.stem.shear_modulus") ==
         Approx(0.1 * measured_shear));
   // The Rayleigh step grows as 1/sqrt(G): sqrt(10) for a tenth of the modulus.
