@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -487,6 +488,7 @@ struct System::Impl {
       double moved = 0;
 #pragma omp for schedule(static) nowait
       for (int k = 0; k < nblocks; ++k) {
+        const auto start = std::chrono::steady_clock::now();
         block_pairs<Law>(cx, s, k);
         for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
           gather_body(s, i);
@@ -495,6 +497,8 @@ struct System::Impl {
         if (advance_h > 0)
           for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i)
             moved = std::max(moved, s.advance_body(i, advance_h, true));
+        if (nblocks > 1)
+          s.block_seconds_[k] += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       }
 #pragma omp critical(demcal_forces_moved)
       d2 = std::max(d2, moved);
@@ -999,6 +1003,25 @@ void System::build_force_blocks() {
   for (int i = 0; i < nb; ++i)
     cost[i] = b_count_[i] * (kMemberCost + (b_wall_mask_[i] != 0 ? kWallMemberCost : 0.0));
   for (const Pair& p : pairs_) cost[p.body_a] += 1.0;
+  // The model is only a guess at the machine (a wall contact's cost against a pair's, the cache): where
+  // the threads' blocks have been timed since the last balance, each block's bodies are weighed by what
+  // a unit of its modelled cost took, so that the next blocks share the measured time.
+  const bool timed = block_seconds_.size() == static_cast<size_t>(nblocks) && nblocks > 1 &&
+                     block_body_.size() == static_cast<size_t>(nblocks) + 1 && block_body_.back() == nb &&
+                     *std::min_element(block_seconds_.begin(), block_seconds_.end()) > 0;
+  if (timed) {
+    std::vector<double> rate(static_cast<size_t>(nblocks));
+    for (int k = 0; k < nblocks; ++k) {
+      const double modelled =
+          std::accumulate(cost.begin() + block_body_[k], cost.begin() + block_body_[k + 1], 0.0);
+      rate[k] = modelled > 0 ? block_seconds_[k] / modelled : 0.0;
+    }
+    const double mean_rate = std::accumulate(rate.begin(), rate.end(), 0.0) / nblocks;
+    for (int k = 0; k < nblocks; ++k)
+      for (int i = block_body_[k]; i < block_body_[k + 1]; ++i) cost[i] *= rate[k] > 0 ? rate[k] / mean_rate : 1.0;
+  }
+  block_seconds_.assign(static_cast<size_t>(nblocks), 0.0);
+  balance_step_ = step_count_;
   const double total = std::accumulate(cost.begin(), cost.end(), 0.0);
   block_body_.assign(1, 0);
   block_group_.assign(1, 0);
@@ -1203,6 +1226,17 @@ void System::rebuild() {
   needs_rebuild_ = false;
 }
 
+// Moves the block boundaries if the threads' timed blocks have drifted apart since the last balance
+// (a bed that settles, a heap that forms: the work moves while the list lasts).
+void System::rebalance() {
+  const auto [lo, hi] = std::minmax_element(block_seconds_.begin(), block_seconds_.end());
+  if (*lo > 0 && *hi > kBalanceTolerance * *lo)
+    build_force_blocks();
+  else
+    std::fill(block_seconds_.begin(), block_seconds_.end(), 0.0);
+  balance_step_ = step_count_;
+}
+
 void System::store_spin(int i, const Vec3& omega) {
   omega_[i] = omega;
   // Once per body rather than once per contact: the rolling arm and torque need |omega| and its axis.
@@ -1383,6 +1417,7 @@ void System::step(std::int64_t n) {
       moved = forces_then_advance(h);
     else
       compute_forces(true);
+    if (settings_.threads > 1 && step_count_ - balance_step_ >= kBalanceEvery) rebalance();
     time_ += h;
     ++step_count_;
     if (!advanced) kick(0.5 * h);

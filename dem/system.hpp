@@ -247,6 +247,13 @@ class System {
   std::vector<PairGeometry> pair_geometry_;
   std::vector<double> pair_stiffness_;
   void build_force_blocks();
+  void rebalance();
+  // Time each thread spent on its force block since the last balance; a balance every kBalanceEvery
+  // steps re-draws the blocks when the slowest took more than kBalanceTolerance times the fastest.
+  std::vector<double> block_seconds_;
+  std::int64_t balance_step_ = 0;
+  static constexpr std::int64_t kBalanceEvery = 200;
+  static constexpr double kBalanceTolerance = 1.03;
   // The bodies of each thread, [blocks[k], blocks[k+1]): the force blocks, so that every body loop of
   // a step gives a thread the same bodies.
   const std::vector<int>& thread_blocks();
