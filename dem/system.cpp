@@ -900,13 +900,18 @@ void System::sort_bodies() {
     cell *= 1.5;
     dims = dims_for(cell);
   }
+  // The cells are numbered with the longest side of the bodies' box varying slowest. The threads'
+  // force blocks are runs of this order, so they meet on planes across the longest side, the smallest
+  // cuts: a settled bed is split into side-by-side halves, not a lower and an upper layer, and far
+  // fewer body pairs straddle two blocks.
+  std::array<int, 3> axes{0, 1, 2};  // fastest to slowest
+  std::stable_sort(axes.begin(), axes.end(), [&](int a, int b) { return extent[a] < extent[b]; });
   std::vector<std::int64_t> key(nb);
   for (int i = 0; i < nb; ++i) {
     const Vec3 r = (pos_[i] - lo) / cell;
-    const std::int64_t cx = std::min<std::int64_t>(dims[0] - 1, static_cast<std::int64_t>(r.x()));
-    const std::int64_t cy = std::min<std::int64_t>(dims[1] - 1, static_cast<std::int64_t>(r.y()));
-    const std::int64_t cz = std::min<std::int64_t>(dims[2] - 1, static_cast<std::int64_t>(r.z()));
-    key[i] = (cz * dims[1] + cy) * dims[0] + cx;
+    std::array<std::int64_t, 3> c;
+    for (int k = 0; k < 3; ++k) c[k] = std::min<std::int64_t>(dims[k] - 1, static_cast<std::int64_t>(r[k]));
+    key[i] = (c[axes[2]] * dims[axes[1]] + c[axes[1]]) * dims[axes[0]] + c[axes[0]];
   }
   std::vector<int> order(nb);  // order[new slot] = old slot
   std::iota(order.begin(), order.end(), 0);
