@@ -403,6 +403,12 @@ struct System::Impl {
         }
       }
     }
+    if (touches.empty()) {
+      // Near a wall but not touching it, as most candidates are: nothing to add, histories to clear.
+      clear_wall_slots(s, m0, m1);
+      s.b_wall_contacts_[i] = 0;
+      return;
+    }
     std::fill(stiffness_sum.begin(), stiffness_sum.end(), 0.0);
     for (const Touch& t : touches) stiffness_sum[t.wall] += t.stiffness;
     Vec3 f = Vec3::Zero(), tq = Vec3::Zero(), tr = Vec3::Zero();
@@ -498,7 +504,8 @@ struct System::Impl {
           for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i)
             moved = std::max(moved, s.advance_body(i, advance_h, true));
         if (nblocks > 1)
-          s.block_seconds_[k] += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          s.block_seconds_[k] +=
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       }
 #pragma omp critical(demcal_forces_moved)
       d2 = std::max(d2, moved);
@@ -875,9 +882,10 @@ System::Pair System::make_pair(int a, int b) const {
   return p;
 }
 
-// Puts the bodies in the order of a linear cell grid (x fastest, then y, then z) and their members with
-// them, so that bodies near in space are near in memory; the cell is the largest body's bounding
-// diameter. Ids keep pointing at the same bodies; pairs and wall slots carry their histories along.
+// Puts the bodies in the order of a linear cell grid (the box's shortest side fastest, its longest
+// slowest) and their members with them, so that bodies near in space are near in memory; the cell is the
+// largest body's bounding diameter. Ids keep pointing at the same bodies; pairs and wall slots carry their
+// histories along.
 void System::sort_bodies() {
   const int nb = num_bodies();
   last_sort_step_ = step_count_;
@@ -1023,7 +1031,8 @@ void System::build_force_blocks() {
     }
     const double mean_rate = std::accumulate(rate.begin(), rate.end(), 0.0) / nblocks;
     for (int k = 0; k < nblocks; ++k)
-      for (int i = block_body_[k]; i < block_body_[k + 1]; ++i) cost[i] *= rate[k] > 0 ? rate[k] / mean_rate : 1.0;
+      for (int i = block_body_[k]; i < block_body_[k + 1]; ++i)
+        cost[i] *= rate[k] > 0 ? rate[k] / mean_rate : 1.0;
   }
   block_seconds_.assign(static_cast<size_t>(nblocks), 0.0);
   balance_step_ = step_count_;
