@@ -1036,6 +1036,7 @@ void System::build_force_blocks() {
   }
   block_seconds_.assign(static_cast<size_t>(nblocks), 0.0);
   balance_step_ = step_count_;
+  ++block_draws_;
   const double total = std::accumulate(cost.begin(), cost.end(), 0.0);
   block_body_.assign(1, 0);
   block_group_.assign(1, 0);
@@ -1244,7 +1245,7 @@ void System::rebuild() {
 // (a bed that settles, a heap that forms: the work moves while the list lasts).
 void System::rebalance() {
   const auto [lo, hi] = std::minmax_element(block_seconds_.begin(), block_seconds_.end());
-  if (*lo > 0 && *hi > kBalanceTolerance * *lo)
+  if (*lo > 0 && *hi > settings_.balance_tolerance * *lo)
     build_force_blocks();
   else
     std::fill(block_seconds_.begin(), block_seconds_.end(), 0.0);
@@ -1431,7 +1432,9 @@ void System::step(std::int64_t n) {
       moved = forces_then_advance(h);
     else
       compute_forces(true);
-    if (settings_.threads > 1 && step_count_ - balance_step_ >= kBalanceEvery) rebalance();
+    if (settings_.threads > 1 && settings_.balance_every > 0 &&
+        step_count_ - balance_step_ >= settings_.balance_every)
+      rebalance();
     time_ += h;
     ++step_count_;
     if (!advanced) kick(0.5 * h);

@@ -41,6 +41,11 @@ struct SystemSettings {
   // Steps between spatial re-sorts of the bodies (at the next neighbour-list build; 0 = never). Keeps
   // neighbours close in memory, as LIGGGHTS's atom_modify sort does every 1000 steps.
   int sort_every = 1000;
+  // With several threads: steps between checks of the threads' measured block times (0 = never), and
+  // the ratio of the slowest to the fastest above which the blocks are re-drawn before the next list
+  // build. The blocks only decide who computes what; results are the same bits for any blocks.
+  int balance_every = 200;
+  double balance_tolerance = 1.03;
 };
 
 class SimulationError : public std::runtime_error {
@@ -126,6 +131,9 @@ class System {
   // Total force that bodies exerted on wall w in the last force evaluation.
   Vec3 wall_force(int w) const { return wall_force_.at(w); }
   std::int64_t neighbor_rebuilds() const { return rebuilds_; }
+  // Times the threads' force blocks were drawn: at every list build, and between builds when the
+  // threads' measured times drifted apart.
+  std::int64_t force_block_draws() const { return block_draws_; }
   std::size_t pair_list_size() const { return pairs_.size(); }
 
   // Parallel loop helper that honours settings().threads.
@@ -248,12 +256,10 @@ class System {
   std::vector<double> pair_stiffness_;
   void build_force_blocks();
   void rebalance();
-  // Time each thread spent on its force block since the last balance; a balance every kBalanceEvery
-  // steps re-draws the blocks when the slowest took more than kBalanceTolerance times the fastest.
+  // Time each thread spent on its force block since the blocks were last drawn (see
+  // SystemSettings::balance_every), and how often they were drawn.
   std::vector<double> block_seconds_;
-  std::int64_t balance_step_ = 0;
-  static constexpr std::int64_t kBalanceEvery = 200;
-  static constexpr double kBalanceTolerance = 1.03;
+  std::int64_t balance_step_ = 0, block_draws_ = 0;
   // The bodies of each thread, [blocks[k], blocks[k+1]): the force blocks, so that every body loop of
   // a step gives a thread the same bodies.
   const std::vector<int>& thread_blocks();

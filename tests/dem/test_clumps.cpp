@@ -185,9 +185,17 @@ TEST_CASE("a rolling cylinder stops where the energy balance says", "[dem][clump
 
 TEST_CASE("one, two and three threads give identical trajectories", "[dem][threads]") {
   std::size_t cross = 0;
-  auto run = [&cross](int threads) {
+  std::int64_t draws = 0, builds = 0;
+  // The second set re-draws the threads' blocks from their measured times after every step that did
+  // not build the list, so that the blocks change while contacts and their histories persist.
+  const bool redraw = GENERATE(false, true);
+  auto run = [&](int threads) {
     SystemSettings st;
     st.threads = threads;
+    if (redraw) {
+      st.balance_every = 1;
+      st.balance_tolerance = 1.0;
+    }
     auto owned = pile_on_floor(st);
     System& s = *owned;
     const int t = kPileStem;
@@ -202,6 +210,8 @@ TEST_CASE("one, two and three threads give identical trajectories", "[dem][threa
       s.step(100);
       cross = std::max(cross, s.cross_body_pairs());
     }
+    draws = s.force_block_draws();
+    builds = s.neighbor_rebuilds();
     std::vector<double> state;
     for (int i = 0; i < s.num_bodies(); ++i)
       for (int k = 0; k < 3; ++k)
@@ -212,7 +222,9 @@ TEST_CASE("one, two and three threads give identical trajectories", "[dem][threa
   CHECK(cross == 0);
   for (const int threads : {2, 3}) {
     const auto many = run(threads);
-    CHECK(cross > 0);  // contacts between the threads' blocks of bodies
+    CHECK(cross > 0);                         // contacts between the threads' blocks of bodies
+    INFO("threads " << threads << " draws " << draws << " builds " << builds);
+    if (redraw) CHECK(draws > builds + 1000);  // re-drawn between builds (4000 steps, about 2000 builds)
     REQUIRE(one.size() == many.size());
     for (size_t i = 0; i < one.size(); ++i) CHECK(one[i] == many[i]);
   }
