@@ -372,14 +372,8 @@ struct System::Impl {
     using Touch = WallTouch;
     const std::uint64_t mask = s.b_wall_mask_[i];
     const int m0 = s.b_first_[i], m1 = m0 + s.b_count_[i];
-    if (mask == 0) {
-      // No candidate wall: nothing touches, so only stale histories need clearing.
-      clear_wall_slots(s, m0, m1);
-      s.b_wall_contacts_[i] = 0;
-      return;
-    }
     touches.clear();
-    if (mask != 0) {
+    if (mask != 0) {  // a candidate wall
       for (int m = m0; m < m1; ++m) {
         for (int w = 0; w < nw; ++w) {
           if (!(mask >> w & 1u)) continue;
@@ -404,7 +398,8 @@ struct System::Impl {
       }
     }
     if (touches.empty()) {
-      // Near a wall but not touching it, as most candidates are: nothing to add, histories to clear.
+      // No candidate wall, or near one without touching it (most candidates): nothing to add, only
+      // stale histories to clear.
       clear_wall_slots(s, m0, m1);
       s.b_wall_contacts_[i] = 0;
       return;
@@ -494,7 +489,8 @@ struct System::Impl {
       double moved = 0;
 #pragma omp for schedule(static) nowait
       for (int k = 0; k < nblocks; ++k) {
-        const auto start = std::chrono::steady_clock::now();
+        const auto start =
+            nblocks > 1 ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
         block_pairs<Law>(cx, s, k);
         for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
           gather_body(s, i);
@@ -1245,10 +1241,11 @@ void System::rebuild() {
 // (a bed that settles, a heap that forms: the work moves while the list lasts).
 void System::rebalance() {
   const auto [lo, hi] = std::minmax_element(block_seconds_.begin(), block_seconds_.end());
-  if (*lo > 0 && *hi > settings_.balance_tolerance * *lo)
-    build_force_blocks();
-  else
-    std::fill(block_seconds_.begin(), block_seconds_.end(), 0.0);
+  if (*lo > 0 && *hi > settings_.balance_tolerance * *lo) {
+    build_force_blocks();  // restarts the timing
+    return;
+  }
+  std::fill(block_seconds_.begin(), block_seconds_.end(), 0.0);
   balance_step_ = step_count_;
 }
 

@@ -8,8 +8,7 @@ double Wall::advance(double dt, double extent) {
   if (angle > 0) {
     const Quat rot(Eigen::AngleAxisd(angle, motion_.angular_velocity.normalized()));
     position_ = pivot_ + rot * (position_ - pivot_);
-    orientation_ = (rot * orientation_).normalized();
-    unrotated_ = orientation_.coeffs() == Quat::Identity().coeffs();
+    set_orientation(rot * orientation_);
   }
   position_ += translation;
   pivot_ += translation;

@@ -28,8 +28,7 @@ class Wall {
   const Quat& orientation() const { return orientation_; }
   void set_pose(const Vec3& position, const Quat& orientation) {
     position_ = position;
-    orientation_ = orientation.normalized();
-    unrotated_ = orientation_.coeffs() == Quat::Identity().coeffs();
+    set_orientation(orientation);
   }
   // Motion is about `pivot` (a world point that moves with the wall).
   void set_motion(const WallMotion& m, const Vec3& pivot) {
@@ -69,6 +68,10 @@ class Wall {
   Quat orientation_ = Quat::Identity();
   WallMotion motion_;
   Vec3 pivot_{0, 0, 0};
+  void set_orientation(const Quat& q) {
+    orientation_ = q.normalized();
+    unrotated_ = orientation_.coeffs() == Quat::Identity().coeffs();
+  }
   bool unrotated_ = true;  // orientation_ is exactly the identity
   bool moving_ = false;    // motion_ is not zero
 };
