@@ -11,6 +11,9 @@ endif()
 option(DEMCAL_NATIVE "Tune for the build machine's CPU (-march=native)" OFF)
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-Wall -Wextra)
+# No fused multiply-add contraction: the contact kernels are compiled for several vector widths (see
+# dem/sphere_contact.hpp), and a contact must give the same bits whichever one runs it.
+add_compile_options(-ffp-contract=off)
 if(DEMCAL_NATIVE)
   add_compile_options(-march=native)
 endif()
@@ -58,6 +61,10 @@ demcal_library(demcal_dem dem Eigen3::Eigen OpenMP::OpenMP_CXX)
 # hint inside the engine keeps them in registers. sqrt never needs errno here.
 target_compile_definitions(demcal_dem PRIVATE "EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
 target_compile_options(demcal_dem PRIVATE -fno-math-errno)
+# The sphere contact lanes select between results instead of branching; without trapping math the
+# compiler may compute both sides of a select (a square root or quotient it then discards) and so
+# vectorise the loop. It changes no result: nothing here enables floating-point traps.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/dem/sphere_contact.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 demcal_library(demcal_experiments experiments demcal_dem tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 demcal_library(demcal_objectives objectives demcal_experiments)
 demcal_library(demcal_optimizers optimizers demcal_objectives NLopt::nlopt_cxx Ceres::ceres Boost::headers)

@@ -59,6 +59,11 @@ struct ContactOutput {
   Vec3 elastic_rolling_torque_a{0, 0, 0};  // spring rolling moments (not clamped)
 };
 
+// What a contact adds to one of its bodies.
+struct ContactSide {
+  Vec3 force, torque, rolling;
+};
+
 // Normal contact stiffness used to share the body-pair mass among simultaneous contacts.
 inline double hertz_normal_stiffness(double youngs_eff, double radius_eff, double overlap) {
   return 2.0 * youngs_eff * std::sqrt(radius_eff * overlap);
@@ -112,6 +117,11 @@ struct MindlinHistoryTangential {
   }
 };
 
+// Lever arm of the constant rolling torque. kAcrossSpin: distance from the centre of mass to the contact
+// point measured perpendicular to the body's spin axis, which equals EDEM's R_i for a sphere and is the
+// rolling radius of a cylinder whatever member touches; kCentreOfMass: EDEM's literal R_i = |x_c - x_cm|.
+enum class RollingArm { kAcrossSpin, kCentreOfMass };
+
 // --- Rolling --------------------------------------------------------------------------------------
 struct NoRolling {
   static constexpr bool has_elastic_torque = false;
@@ -164,6 +174,10 @@ struct LinearCohesion {
 // --- Composition ----------------------------------------------------------------------------------
 template <class Normal, class Tangential, class Rolling, class Cohesion>
 struct ContactLaw {
+  using normal = Normal;
+  using tangential = Tangential;
+  using rolling = Rolling;
+  using cohesion = Cohesion;
   // Whether the rolling law writes a spring moment (elastic_rolling_torque_a) the engine must add.
   static constexpr bool has_elastic_rolling = Rolling::has_elastic_torque;
   // `stiffness` returns the normal stiffness Sn (for diagnostics).

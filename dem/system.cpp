@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "dem/parallel.hpp"
+#include "dem/sphere_contact.hpp"
 #include "dem/timestep.hpp"
 
 namespace demcal::dem {
@@ -148,15 +149,6 @@ struct System::Impl {
     return (r - axis * axis.dot(r)).norm();
   }
 
-  // arm() for a plain sphere, whose contact offset is -r' n (or r' n): across the spin it is
-  // r' sqrt(1 - (axis . n)^2).
-  DEMCAL_ALWAYS_INLINE static double sphere_arm(double r, const Vec3& n, const Vec3& axis, double w,
-                                                RollingArm mode) {
-    if (mode == RollingArm::kCentreOfMass || w == 0) return r;
-    const double c = axis.dot(n);
-    return r * std::sqrt(std::max(0.0, 1.0 - c * c));
-  }
-
   // Clears the history of a pair that no longer touches; most listed pairs never touched, and their
   // history is left unwritten.
   DEMCAL_ALWAYS_INLINE static void forget(ContactHistory& h) {
@@ -166,14 +158,9 @@ struct System::Impl {
   // Overlap geometry of one listed member pair; false when the spheres do not touch.
   DEMCAL_ALWAYS_INLINE static bool pair_geometry(const System& s, const Pair& pr, PairGeometry& g) {
     const Vec3 d = s.m_pos_[pr.a] - s.m_pos_[pr.b];
-    const double rsum = pr.radius_sum;
     const double d2 = d.squaredNorm();
-    if (d2 >= rsum * rsum) return false;
-    const double dist = std::sqrt(d2);
-    g.overlap = rsum - dist;
-    g.normal = dist > 0 ? Vec3(d / dist) : Vec3(0, 0, 1);
-    g.radius_eff = pr.radius_eff;
-    g.sqrt_rd = std::sqrt(g.radius_eff * g.overlap);
+    if (d2 >= pr.radius_sum * pr.radius_sum) return false;
+    overlap_geometry(d, d2, pr.radius_sum, pr.radius_eff, g);
     return true;
   }
 
@@ -192,15 +179,14 @@ struct System::Impl {
     ++sums.contacts;
   }
 
-  // Force of one touching pair; `share` is its stiffness share of the body-pair mass. Writes what the
-  // pair adds to each of its two bodies.
-  // Accumulate: add into the bodies' sums (a group inside one block); else write pair_side_ (a cross group).
-  template <class Law, bool Accumulate>
-  DEMCAL_ALWAYS_INLINE static void pair_contact(const PairContext& cx, int p, Pair& pr, const PairGeometry& g,
-                                                double share) {
+  // What a touching pair of clump members adds to each of its bodies.
+  template <class Law, class DampingOf>
+  DEMCAL_ALWAYS_INLINE static void member_sides(const PairContext& cx, const Pair& pr, const PairGeometry& g,
+                                                double share, ContactHistory& history, DampingOf damping_of,
+                                                PairSide& side_a, PairSide& side_b) {
     const System& s = *cx.s;
     const int ba = pr.body_a, bb = pr.body_b;
-    const double rb = s.m_radius_[pr.b];
+    const double rb_contact = s.m_radius_[pr.b] - 0.5 * g.overlap;
     const Vec3 wa = s.omega_[ba], wb = s.omega_[bb];
     ContactInput in;
     in.overlap = g.overlap;
@@ -211,22 +197,12 @@ struct System::Impl {
     in.axis_a = s.omega_axis_[ba];
     in.axis_b = s.omega_axis_[bb];
     // Lever arms from each body's centre of mass to the contact point, halfway through the overlap.
-    // Between two plain spheres they lie along the normal, arm_a = -ra' n and arm_b = rb' n, which
-    // turns the two spin cross products of the relative velocity and of the torques into one each.
-    const double ra_contact = pr.radius_sum - rb - 0.5 * g.overlap, rb_contact = rb - 0.5 * g.overlap;
-    Vec3 arm_a, arm_b;
-    if (pr.spheres) {
-      in.relative_velocity = (s.vel_[ba] - s.vel_[bb]) - (ra_contact * wa + rb_contact * wb).cross(g.normal);
-      in.arm_a = sphere_arm(ra_contact, g.normal, in.axis_a, s.omega_norm_[ba], cx.arm_mode);
-      in.arm_b = sphere_arm(rb_contact, g.normal, in.axis_b, s.omega_norm_[bb], cx.arm_mode);
-    } else {
-      const Vec3 point = s.m_pos_[pr.b] + g.normal * rb_contact;
-      arm_a = point - s.pos_[ba];
-      arm_b = point - s.pos_[bb];
-      in.relative_velocity = (s.vel_[ba] + wa.cross(arm_a)) - (s.vel_[bb] + wb.cross(arm_b));
-      in.arm_a = arm(arm_a, in.axis_a, s.omega_norm_[ba], cx.arm_mode);
-      in.arm_b = arm(arm_b, in.axis_b, s.omega_norm_[bb], cx.arm_mode);
-    }
+    const Vec3 point = s.m_pos_[pr.b] + g.normal * rb_contact;
+    const Vec3 arm_a = point - s.pos_[ba];
+    const Vec3 arm_b = point - s.pos_[bb];
+    in.relative_velocity = (s.vel_[ba] + wa.cross(arm_a)) - (s.vel_[bb] + wb.cross(arm_b));
+    in.arm_a = arm(arm_a, in.axis_a, s.omega_norm_[ba], cx.arm_mode);
+    in.arm_b = arm(arm_b, in.axis_b, s.omega_norm_[bb], cx.arm_mode);
     in.radius_eff = g.radius_eff;
     in.mass_eff = pr.mass_eff * share;
     in.sqrt_rd_mass = std::sqrt(g.sqrt_rd * in.mass_eff);
@@ -234,29 +210,40 @@ struct System::Impl {
     in.coeffs = &s.coeffs_[pr.coeff];
     in.b_is_wall = false;
     ContactOutput out;
-    const Impl& impl = *s.impl_;
-    Law::compute(in, pr.history, out, [&impl](double e) { return impl.damping_of(e); });
+    Law::compute(in, history, out, damping_of);
     const Vec3 fb = -out.force_on_a;
-    Vec3 torque_a, torque_b;
-    if (pr.spheres) {
-      // arm_a x F = -ra' n x F and arm_b x (-F) = -rb' n x F: only the tangential force turns them.
-      const Vec3 turn = g.normal.cross(out.force_on_a);
-      torque_a = -ra_contact * turn;
-      torque_b = -rb_contact * turn;
-    } else {
-      torque_a = arm_a.cross(out.force_on_a);
-      torque_b = arm_b.cross(fb);
-    }
+    side_a = PairSide{out.force_on_a, arm_a.cross(out.force_on_a), out.rolling_torque_a};
+    side_b = PairSide{fb, arm_b.cross(fb), out.rolling_torque_b};
     if constexpr (Law::has_elastic_rolling) {
-      torque_a += out.elastic_rolling_torque_a;
-      torque_b -= out.elastic_rolling_torque_a;
+      side_a.torque += out.elastic_rolling_torque_a;
+      side_b.torque -= out.elastic_rolling_torque_a;
+    }
+  }
+
+  // Force of one touching pair; `share` is its stiffness share of the body-pair mass. Writes what the
+  // pair adds to each of its two bodies.
+  // Accumulate: add into the bodies' sums (a group inside one block); else write pair_side_ (a cross group).
+  template <class Law, bool Accumulate>
+  DEMCAL_ALWAYS_INLINE static void pair_contact(const PairContext& cx, int p, Pair& pr, const PairGeometry& g,
+                                                double share) {
+    const System& s = *cx.s;
+    const Impl& impl = *s.impl_;
+    const auto damping_of = [&impl](double e) { return impl.damping_of(e); };
+    PairSide side_a, side_b;
+    if (pr.spheres) {
+      const int ba = pr.body_a, bb = pr.body_b;
+      const SpherePair sp{s.vel_[ba] - s.vel_[bb], s.omega_[ba],        s.omega_[bb],
+                          s.omega_axis_[ba],       s.omega_axis_[bb],   s.omega_norm_[ba],
+                          s.omega_norm_[bb],       pr.radius_sum,       s.m_radius_[pr.b],
+                          pr.mass_eff * share,     &s.coeffs_[pr.coeff]};
+      sphere_sides<Law>(sp, g, cx.dt, cx.arm_mode, pr.history, damping_of, side_a, side_b);
+    } else {
+      member_sides<Law>(cx, pr, g, share, pr.history, damping_of, side_a, side_b);
     }
     System& ms = const_cast<System&>(s);
-    const PairSide side_a{out.force_on_a, torque_a, out.rolling_torque_a};
-    const PairSide side_b{fb, torque_b, out.rolling_torque_b};
     if constexpr (Accumulate) {
-      add_side(ms.body_sums_[ba], side_a);
-      add_side(ms.body_sums_[bb], side_b);
+      add_side(ms.body_sums_[pr.body_a], side_a);
+      add_side(ms.body_sums_[pr.body_b], side_b);
     } else {
       ms.pair_side_[2 * static_cast<size_t>(p)] = side_a;
       ms.pair_side_[2 * static_cast<size_t>(p) + 1] = side_b;
@@ -303,10 +290,73 @@ struct System::Impl {
     }
   }
 
-  // The pair sums of block k's bodies, in pair index order: the incoming cross sides, then the block's
-  // own groups (a cross group adds its stored side of body a).
+  using SphereBatch = SphereContactBatch;
+  // Whether the pairs of plain spheres go through the batch kernel, which is written for this normal
+  // and tangential law.
   template <class Law>
-  static void block_pairs(const PairContext& cx, System& s, int k) {
+  static constexpr bool kBatchesSpheres = std::is_same_v<typename Law::normal, HertzNormal>&&
+      std::is_same_v<typename Law::tangential, MindlinHistoryTangential>;
+
+  // Computes the batch and adds each contact to its bodies' sums, in lane order (pair index order).
+  template <class Law>
+  static void flush_spheres(const PairContext& cx, System& s, SphereBatch& b) {
+    if (b.count == 0) return;
+    sphere_contact_lanes<typename Law::rolling, typename Law::cohesion>(
+        b, s.coeffs_.data(), cx.dt, cx.arm_mode == RollingArm::kAcrossSpin);
+    for (int l = 0; l < b.count; ++l) {
+      Pair& pr = s.pairs_[b.pair[l]];
+      pr.history.shear = Vec3(b.shx[l], b.shy[l], b.shz[l]);
+      pr.history.rolling_torque = Vec3(b.rtx[l], b.rty[l], b.rtz[l]);
+      pr.history.impact_speed = b.impact[l];
+      const Vec3 force(b.fx[l], b.fy[l], b.fz[l]);
+      add_side(s.body_sums_[pr.body_a],
+               PairSide{force, Vec3(b.tax[l], b.tay[l], b.taz[l]), Vec3(b.rax[l], b.ray[l], b.raz[l])});
+      add_side(s.body_sums_[pr.body_b],
+               PairSide{-force, Vec3(b.tbx[l], b.tby[l], b.tbz[l]), Vec3(b.rbx[l], b.rby[l], b.rbz[l])});
+    }
+    b.count = 0;
+  }
+
+  // A listed pair of plain spheres inside one block: forgotten if apart, else put in the batch.
+  template <class Law>
+  DEMCAL_ALWAYS_INLINE static void batch_sphere_pair(const PairContext& cx, System& s, int p,
+                                                     SphereBatch& b) {
+    const Pair& pr = s.pairs_[p];
+    const Vec3 d = s.m_pos_[pr.a] - s.m_pos_[pr.b];
+    const double d2 = d.squaredNorm();
+    const bool touching = d2 < pr.radius_sum * pr.radius_sum;
+    s.pair_touch_[p] = touching;
+    if (!touching) {
+      forget(s.pairs_[p].history);
+      return;
+    }
+    const int l = b.count++;
+    const int ba = pr.body_a, bb = pr.body_b;
+    const Vec3 dv = s.vel_[ba] - s.vel_[bb];
+    const Vec3 &wa = s.omega_[ba], &wb = s.omega_[bb], &xa = s.omega_axis_[ba], &xb = s.omega_axis_[bb];
+    b.pair[l] = p, b.coeff[l] = pr.coeff;
+    b.dx[l] = d.x(), b.dy[l] = d.y(), b.dz[l] = d.z(), b.d2[l] = d2;
+    b.radius_sum[l] = pr.radius_sum, b.radius_eff[l] = pr.radius_eff, b.radius_b[l] = s.m_radius_[pr.b];
+    b.mass_eff[l] = pr.mass_eff;
+    b.dvx[l] = dv.x(), b.dvy[l] = dv.y(), b.dvz[l] = dv.z();
+    b.wax[l] = wa.x(), b.way[l] = wa.y(), b.waz[l] = wa.z(), b.wbx[l] = wb.x(), b.wby[l] = wb.y(),
+    b.wbz[l] = wb.z();
+    b.axx[l] = xa.x(), b.axy[l] = xa.y(), b.axz[l] = xa.z(), b.bxx[l] = xb.x(), b.bxy[l] = xb.y(),
+    b.bxz[l] = xb.z();
+    b.spin_a[l] = s.omega_norm_[ba], b.spin_b[l] = s.omega_norm_[bb];
+    const ContactHistory& h = pr.history;
+    b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
+    b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
+    b.impact[l] = h.impact_speed;
+    if (b.count == SphereBatch::kLanes) flush_spheres<Law>(cx, s, b);
+  }
+
+  // The pair sums of block k's bodies, in pair index order: the incoming cross sides, then the block's
+  // own groups (a cross group adds its stored side of body a). Pairs of plain spheres with a constant
+  // restitution go through the batch, which is computed and added before any other group, so the
+  // order of every sum stays the pair order.
+  template <class Law>
+  static void block_pairs(const PairContext& cx, System& s, int k, SphereBatch& batch) {
     for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
       BodySums& sums = s.body_sums_[i] = BodySums{};
       for (int q = s.incoming_start_[i]; q < s.incoming_start_[i + 1]; ++q) {
@@ -316,9 +366,15 @@ struct System::Impl {
     }
     for (int g = s.block_group_[k]; g < s.block_group_[k + 1]; ++g) {
       const int p0 = s.group_start_[g], p1 = s.group_start_[g + 1];
+      if (kBatchesSpheres<Law> && !s.group_cross_[g] && p1 - p0 == 1 && s.pairs_[p0].spheres &&
+          !(s.coeffs_[s.pairs_[p0].coeff].restitution_velocity_scale > 0)) {
+        batch_sphere_pair<Law>(cx, s, p0, batch);
+        continue;
+      }
+      flush_spheres<Law>(cx, s, batch);
       if (!s.group_cross_[g]) {
         if (p1 - p0 == 1)
-          lone_pair<Law, true>(cx, s, p0);  // most groups: inlined here, without a call
+          lone_pair<Law, true>(cx, s, p0);
         else
           pair_group<Law, true>(cx, s, p0, p1);
         continue;
@@ -327,6 +383,7 @@ struct System::Impl {
       for (int p = p0; p < p1; ++p)
         if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(p)]);
     }
+    flush_spheres<Law>(cx, s, batch);
   }
 
   // Gravity, force fields and the member-pair contributions of body i.
@@ -481,6 +538,7 @@ struct System::Impl {
     double d2 = 0;
     parallel_region(s.settings_.threads, [&] {
       WallScratch scratch(nw);
+      SphereBatch batch{};
 #pragma omp for schedule(static)
       for (int c = 0; c < ncross; ++c) {
         const int g = s.cross_groups_[c];
@@ -491,7 +549,7 @@ struct System::Impl {
       for (int k = 0; k < nblocks; ++k) {
         const auto start =
             nblocks > 1 ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
-        block_pairs<Law>(cx, s, k);
+        block_pairs<Law>(cx, s, k, batch);
         for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
           gather_body(s, i);
           if (nw > 0) wall_contacts<Law>(s, i, scratch);

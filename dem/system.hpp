@@ -14,15 +14,12 @@
 #include "dem/contact_law.hpp"
 #include "dem/material.hpp"
 #include "dem/restitution.hpp"
+#include "dem/sphere_contact.hpp"
 #include "dem/wall.hpp"
 
 namespace demcal::dem {
 
 enum class RollingModel { kNone, kConstantTorque, kElasticPlastic };
-// Lever arm of the constant rolling torque. kAcrossSpin: distance from the centre of mass to the contact
-// point measured perpendicular to the body's spin axis, which equals EDEM's R_i for a sphere and is the
-// rolling radius of a cylinder whatever member touches; kCentreOfMass: EDEM's literal R_i = |x_c - x_cm|.
-enum class RollingArm { kAcrossSpin, kCentreOfMass };
 
 struct SystemSettings {
   Vec3 gravity{0, 0, -9.81};
@@ -237,9 +234,7 @@ class System {
   // first in its sum, because their body a lies in an earlier block.
   std::vector<int> incoming_start_, incoming_pairs_;
   // What one touching cross pair adds to one of its bodies: entries 2p (body of a) and 2p + 1 (body of b).
-  struct PairSide {
-    Vec3 force, torque, rolling;
-  };
+  using PairSide = ContactSide;
   std::vector<PairSide> pair_side_;
   struct BodySums {
     Vec3 force{0, 0, 0}, torque{0, 0, 0}, rolling{0, 0, 0};
@@ -248,10 +243,7 @@ class System {
   std::vector<BodySums> body_sums_;
   std::vector<char> pair_touch_;  // pair overlaps in the last force evaluation
   // Scratch for body pairs with several member pairs (clumps), which need all stiffnesses first.
-  struct PairGeometry {
-    Vec3 normal;  // unit, from b to a
-    double overlap, radius_eff, sqrt_rd;
-  };
+  using PairGeometry = SphereOverlap;
   std::vector<PairGeometry> pair_geometry_;
   std::vector<double> pair_stiffness_;
   void build_force_blocks();

@@ -1,0 +1,123 @@
+#pragma once
+// Contacts between plain spheres, a batch at a time. The contact loop gathers the touching sphere pairs
+// of its block into one array per quantity, and this kernel computes them lane by lane: the compiler
+// then turns the square roots and divisions of a whole batch into one vector instruction each, where a
+// contact at a time waits on each of them in turn.
+//
+// The kernel is the lane form of ContactLaw<HertzNormal, MindlinHistoryTangential, Rolling, Cohesion>
+// (contact_law.hpp) for two plain spheres with a constant restitution, plus the sphere geometry of the
+// engine's pair loop. Each lane does the same operations in the same order as that scalar path does on
+// one contact (branches become selects, which pick one already rounded result), so a contact's forces
+// have the same bits in any lane of any batch and on the scalar path; a test holds the two to it.
+#include "dem/contact_law.hpp"
+
+namespace demcal::dem {
+
+// The overlap of two touching spheres: unit normal from b to a, depth, R* and sqrt(R* depth).
+struct SphereOverlap {
+  Vec3 normal;
+  double overlap, radius_eff, sqrt_rd;
+};
+
+// arm() for a plain sphere, whose contact offset is -r' n (or r' n): across the spin it is
+// r' sqrt(1 - (axis . n)^2).
+DEMCAL_ALWAYS_INLINE inline double sphere_arm(double r, const Vec3& n, const Vec3& axis, double w,
+                                              RollingArm mode) {
+  if (mode == RollingArm::kCentreOfMass || w == 0) return r;
+  const double c = axis.dot(n);
+  return r * std::sqrt(std::max(0.0, 1.0 - c * c));
+}
+
+// The geometry of two touching spheres whose centres are d apart (d2 = |d|^2 < radius_sum^2).
+DEMCAL_ALWAYS_INLINE inline void overlap_geometry(const Vec3& d, double d2, double radius_sum,
+                                                  double radius_eff, SphereOverlap& g) {
+  const double dist = std::sqrt(d2);
+  g.overlap = radius_sum - dist;
+  g.normal = dist > 0 ? Vec3(d / dist) : Vec3(0, 0, 1);
+  g.radius_eff = radius_eff;
+  g.sqrt_rd = std::sqrt(g.radius_eff * g.overlap);
+}
+
+// What one touching pair of plain spheres needs besides its geometry.
+struct SpherePair {
+  Vec3 velocity_difference;  // v_a - v_b
+  Vec3 omega_a, omega_b, axis_a, axis_b;
+  double spin_a, spin_b;  // |omega_a|, |omega_b|
+  double radius_sum, radius_b, mass_eff;
+  const PairCoefficients* coeffs;
+};
+
+// What a touching pair of plain spheres adds to each of its bodies. Their lever arms lie along the
+// normal, arm_a = -ra' n and arm_b = rb' n (ra', rb': centre to the contact point halfway through the
+// overlap), which turns the two spin cross products of the relative velocity and of the torques into
+// one each.
+template <class Law, class DampingOf>
+DEMCAL_ALWAYS_INLINE inline void sphere_sides(const SpherePair& sp, const SphereOverlap& g, double dt,
+                                              RollingArm arm_mode, ContactHistory& history,
+                                              DampingOf damping_of, ContactSide& side_a,
+                                              ContactSide& side_b) {
+  const double ra_contact = sp.radius_sum - sp.radius_b - 0.5 * g.overlap;
+  const double rb_contact = sp.radius_b - 0.5 * g.overlap;
+  ContactInput in;
+  in.overlap = g.overlap;
+  in.sqrt_rd = g.sqrt_rd;
+  in.normal = g.normal;
+  in.omega_a = sp.omega_a;
+  in.omega_b = sp.omega_b;
+  in.axis_a = sp.axis_a;
+  in.axis_b = sp.axis_b;
+  in.relative_velocity =
+      sp.velocity_difference - (ra_contact * sp.omega_a + rb_contact * sp.omega_b).cross(g.normal);
+  in.arm_a = sphere_arm(ra_contact, g.normal, in.axis_a, sp.spin_a, arm_mode);
+  in.arm_b = sphere_arm(rb_contact, g.normal, in.axis_b, sp.spin_b, arm_mode);
+  in.radius_eff = g.radius_eff;
+  in.mass_eff = sp.mass_eff;
+  in.sqrt_rd_mass = std::sqrt(g.sqrt_rd * in.mass_eff);
+  in.dt = dt;
+  in.coeffs = sp.coeffs;
+  in.b_is_wall = false;
+  ContactOutput out;
+  Law::compute(in, history, out, damping_of);
+  // arm_a x F = -ra' n x F and arm_b x (-F) = -rb' n x F: only the tangential force turns them.
+  const Vec3 turn = g.normal.cross(out.force_on_a);
+  side_a = ContactSide{out.force_on_a, -ra_contact * turn, out.rolling_torque_a};
+  side_b = ContactSide{-out.force_on_a, -rb_contact * turn, out.rolling_torque_b};
+  if constexpr (Law::has_elastic_rolling) {
+    side_a.torque += out.elastic_rolling_torque_a;
+    side_b.torque -= out.elastic_rolling_torque_a;
+  }
+}
+
+// --- Lane form -------------------------------------------------------------------------------------
+
+struct SphereContactBatch {
+  static constexpr int kLanes = 8;
+  int count = 0;      // lanes in use; the others hold earlier or zero inputs and are ignored
+  int pair[kLanes];   // the caller's index of each contact
+  int coeff[kLanes];  // into the coefficient table
+  // Inputs: centre offset a - b and its square, the pair's radii and reduced mass, the bodies' motion
+  // (velocity difference a - b, angular velocities, spin axes and rates).
+  alignas(64) double dx[kLanes], dy[kLanes], dz[kLanes], d2[kLanes];
+  alignas(64) double radius_sum[kLanes], radius_eff[kLanes], radius_b[kLanes], mass_eff[kLanes];
+  alignas(64) double dvx[kLanes], dvy[kLanes], dvz[kLanes];
+  alignas(64) double wax[kLanes], way[kLanes], waz[kLanes], wbx[kLanes], wby[kLanes], wbz[kLanes];
+  alignas(64) double axx[kLanes], axy[kLanes], axz[kLanes], bxx[kLanes], bxy[kLanes], bxz[kLanes];
+  alignas(64) double spin_a[kLanes], spin_b[kLanes];
+  // The contact history, read and written back.
+  alignas(64) double shx[kLanes], shy[kLanes], shz[kLanes], rtx[kLanes], rty[kLanes], rtz[kLanes];
+  alignas(64) double impact[kLanes];
+  // Outputs: on body a the force, torque and rolling-resistance torque; on body b the torque and the
+  // rolling-resistance torque (its force is minus a's).
+  alignas(64) double fx[kLanes], fy[kLanes], fz[kLanes], tax[kLanes], tay[kLanes], taz[kLanes];
+  alignas(64) double rax[kLanes], ray[kLanes], raz[kLanes];
+  alignas(64) double tbx[kLanes], tby[kLanes], tbz[kLanes], rbx[kLanes], rby[kLanes], rbz[kLanes];
+};
+
+// All kLanes lanes of the batch; arm_across_spin is RollingArm::kAcrossSpin. Defined in
+// sphere_contact.cpp for the rolling and cohesion laws of the engine, compiled for each vector width the
+// machine may offer and chosen when the program loads.
+template <class Rolling, class Cohesion>
+void sphere_contact_lanes(SphereContactBatch& b, const PairCoefficients* coeffs, double dt,
+                          bool arm_across_spin);
+
+}  // namespace demcal::dem

@@ -1,0 +1,163 @@
+// The lane form of the sphere contact against its scalar form: the same bits for every contact, in any
+// lane of any batch, for every rolling and cohesion law. The engine's results for one and two threads
+// rest on it, since a pair falls into a different batch when the force blocks change.
+#include <catch2/catch.hpp>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "dem/sphere_contact.hpp"
+
+using namespace demcal::dem;
+
+namespace {
+
+// One random touching sphere pair and its history, in the scalar form's terms.
+struct Case {
+  Vec3 d;
+  double d2;
+  SpherePair pair;
+  ContactHistory history;
+  int coeff;
+};
+
+std::vector<PairCoefficients> coefficient_table() {
+  std::vector<PairCoefficients> t(2);
+  for (int k = 0; k < 2; ++k) {
+    PairCoefficients& c = t[k];
+    c.youngs_eff = k == 0 ? 2.7e6 : 1.1e8;
+    c.shear_eff = c.youngs_eff / 2.6;
+    c.restitution = k == 0 ? 0.21 : 0.6;
+    c.damping_beta = k == 0 ? 0.44 : 0.16;
+    c.static_friction = k == 0 ? 0.24 : 0.5;
+    c.rolling_friction = k == 0 ? 0.03 : 0.1;
+    c.cohesion_energy_density = k == 0 ? 0 : 3e3;
+    c.normal_damping_factor = 2 * std::sqrt(5.0 / 6.0) * std::sqrt(2 * c.youngs_eff);
+    c.tangential_damping_factor = 2 * std::sqrt(5.0 / 6.0) * c.damping_beta * std::sqrt(8 * c.shear_eff);
+  }
+  return t;
+}
+
+Case random_case(std::mt19937_64& rng, const std::vector<PairCoefficients>& table) {
+  std::uniform_real_distribution<double> u(-1, 1), unit(0, 1);
+  Case c;
+  const double ra = 5e-4 + 1e-3 * unit(rng), rb = 5e-4 + 1e-3 * unit(rng);
+  const Vec3 dir = Vec3(u(rng), u(rng), u(rng)).normalized();
+  const int kind = static_cast<int>(8 * unit(rng));
+  // Mostly ordinary overlaps; now and then coincident centres or a graze.
+  const double depth = kind == 0 ? ra + rb : (kind == 1 ? 1e-12 : 0.05 * (ra + rb) * unit(rng));
+  c.d = dir * (ra + rb - depth);
+  c.d2 = c.d.squaredNorm();
+  c.coeff = unit(rng) < 0.5 ? 0 : 1;
+  SpherePair& p = c.pair;
+  p.velocity_difference = 0.5 * Vec3(u(rng), u(rng), u(rng));
+  const bool spin_a = kind != 2, spin_b = kind != 3;
+  p.omega_a = spin_a ? Vec3(50 * Vec3(u(rng), u(rng), u(rng))) : Vec3::Zero();
+  p.omega_b = spin_b ? Vec3(50 * Vec3(u(rng), u(rng), u(rng))) : Vec3::Zero();
+  p.spin_a = p.omega_a.norm();
+  p.spin_b = p.omega_b.norm();
+  p.axis_a = spin_a ? Vec3(p.omega_a / p.spin_a) : Vec3::Zero();
+  p.axis_b = spin_b ? Vec3(p.omega_b / p.spin_b) : Vec3::Zero();
+  p.radius_sum = ra + rb;
+  p.radius_b = rb;
+  p.mass_eff = 1e-6 * (0.5 + unit(rng));
+  p.coeffs = &table[c.coeff];
+  // Fresh contacts, springs within the Coulomb cap and springs far beyond it (sliding).
+  if (unit(rng) < 0.3) {
+    c.history = ContactHistory{};
+  } else {
+    const double scale = unit(rng) < 0.5 ? 1e-7 : 1e-3;
+    c.history.shear = scale * Vec3(u(rng), u(rng), u(rng));
+    c.history.rolling_torque = (unit(rng) < 0.5 ? 1e-9 : 1e-4) * Vec3(u(rng), u(rng), u(rng));
+    c.history.impact_speed = unit(rng);
+  }
+  return c;
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(const Vec3& a, const Vec3& b) {
+  return same_bits(a.x(), b.x()) && same_bits(a.y(), b.y()) && same_bits(a.z(), b.z());
+}
+
+void put(SphereContactBatch& b, int l, const Case& c) {
+  const SpherePair& p = c.pair;
+  b.coeff[l] = c.coeff;
+  b.dx[l] = c.d.x(), b.dy[l] = c.d.y(), b.dz[l] = c.d.z(), b.d2[l] = c.d2;
+  b.radius_sum[l] = p.radius_sum, b.radius_b[l] = p.radius_b, b.mass_eff[l] = p.mass_eff;
+  const double ra = p.radius_sum - p.radius_b;
+  b.radius_eff[l] = ra * p.radius_b / p.radius_sum;
+  b.dvx[l] = p.velocity_difference.x(), b.dvy[l] = p.velocity_difference.y(),
+  b.dvz[l] = p.velocity_difference.z();
+  b.wax[l] = p.omega_a.x(), b.way[l] = p.omega_a.y(), b.waz[l] = p.omega_a.z();
+  b.wbx[l] = p.omega_b.x(), b.wby[l] = p.omega_b.y(), b.wbz[l] = p.omega_b.z();
+  b.axx[l] = p.axis_a.x(), b.axy[l] = p.axis_a.y(), b.axz[l] = p.axis_a.z();
+  b.bxx[l] = p.axis_b.x(), b.bxy[l] = p.axis_b.y(), b.bxz[l] = p.axis_b.z();
+  b.spin_a[l] = p.spin_a, b.spin_b[l] = p.spin_b;
+  const ContactHistory& h = c.history;
+  b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
+  b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
+  b.impact[l] = h.impact_speed;
+}
+
+template <class Rolling, class Cohesion>
+void check_law(RollingArm arm_mode) {
+  using Law = ContactLaw<HertzNormal, MindlinHistoryTangential, Rolling, Cohesion>;
+  const auto table = coefficient_table();
+  std::mt19937_64 rng(20261219);
+  const double dt = 1e-6;
+  int contacts = 0, sliding = 0, mismatches = 0;
+  for (int round = 0; round < 300; ++round) {
+    // Batches of every fill, from one lane to all of them.
+    const int fill = 1 + round % SphereContactBatch::kLanes;
+    SphereContactBatch batch{};
+    std::vector<Case> cases;
+    for (int l = 0; l < fill; ++l) {
+      cases.push_back(random_case(rng, table));
+      put(batch, l, cases.back());
+    }
+    batch.count = fill;
+    sphere_contact_lanes<Rolling, Cohesion>(batch, table.data(), dt, arm_mode == RollingArm::kAcrossSpin);
+    for (int l = 0; l < fill; ++l) {
+      Case& c = cases[l];
+      SphereOverlap g;
+      const double ra = c.pair.radius_sum - c.pair.radius_b;
+      overlap_geometry(c.d, c.d2, c.pair.radius_sum, ra * c.pair.radius_b / c.pair.radius_sum, g);
+      ContactSide a, b;
+      const double shear_before = c.history.shear.norm();
+      sphere_sides<Law>(
+          c.pair, g, dt, arm_mode, c.history, [](double) { return 0.0; }, a, b);
+      sliding += c.history.shear.norm() < shear_before;
+      ++contacts;
+      const bool same = same_bits(a.force, Vec3(batch.fx[l], batch.fy[l], batch.fz[l])) &&
+                        same_bits(a.torque, Vec3(batch.tax[l], batch.tay[l], batch.taz[l])) &&
+                        same_bits(a.rolling, Vec3(batch.rax[l], batch.ray[l], batch.raz[l])) &&
+                        same_bits(b.torque, Vec3(batch.tbx[l], batch.tby[l], batch.tbz[l])) &&
+                        same_bits(b.rolling, Vec3(batch.rbx[l], batch.rby[l], batch.rbz[l])) &&
+                        same_bits(c.history.shear, Vec3(batch.shx[l], batch.shy[l], batch.shz[l])) &&
+                        same_bits(c.history.rolling_torque, Vec3(batch.rtx[l], batch.rty[l], batch.rtz[l])) &&
+                        same_bits(c.history.impact_speed, batch.impact[l]);
+      mismatches += !same;
+    }
+  }
+  CHECK(mismatches == 0);
+  CHECK(contacts > 1000);
+  CHECK(sliding > contacts / 10);  // the Coulomb cap was exercised, not only the sticking branch
+}
+
+}  // namespace
+
+TEST_CASE("sphere contact lanes give the scalar law's bits", "[contact][lanes]") {
+  const auto arm = GENERATE(RollingArm::kAcrossSpin, RollingArm::kCentreOfMass);
+  SECTION("no rolling resistance") {
+    check_law<NoRolling, NoCohesion>(arm);
+    check_law<NoRolling, LinearCohesion>(arm);
+  }
+  SECTION("constant directional torque") {
+    check_law<ConstantDirectionalTorqueRolling, NoCohesion>(arm);
+    check_law<ConstantDirectionalTorqueRolling, LinearCohesion>(arm);
+  }
+  SECTION("elastic-plastic spring") {
+    check_law<ElasticPlasticRolling, NoCohesion>(arm);
+    check_law<ElasticPlasticRolling, LinearCohesion>(arm);
+  }
+}
