@@ -301,6 +301,25 @@ struct System::Impl {
   template <class Law>
   static void flush_spheres(const PairContext& cx, System& s, SphereBatch& b) {
     if (b.count == 0) return;
+    for (int l = 0; l < b.count; ++l) {
+      const Pair& pr = s.pairs_[b.pair[l]];
+      const int ba = pr.body_a, bb = pr.body_b;
+      const Vec3 dv = s.vel_[ba] - s.vel_[bb];
+      const Vec3 &wa = s.omega_[ba], &wb = s.omega_[bb], &xa = s.omega_axis_[ba], &xb = s.omega_axis_[bb];
+      b.coeff[l] = pr.coeff;
+      b.radius_sum[l] = pr.radius_sum, b.radius_eff[l] = pr.radius_eff, b.radius_b[l] = s.m_radius_[pr.b];
+      b.mass_eff[l] = pr.mass_eff;
+      b.dvx[l] = dv.x(), b.dvy[l] = dv.y(), b.dvz[l] = dv.z();
+      b.wax[l] = wa.x(), b.way[l] = wa.y(), b.waz[l] = wa.z();
+      b.wbx[l] = wb.x(), b.wby[l] = wb.y(), b.wbz[l] = wb.z();
+      b.axx[l] = xa.x(), b.axy[l] = xa.y(), b.axz[l] = xa.z();
+      b.bxx[l] = xb.x(), b.bxy[l] = xb.y(), b.bxz[l] = xb.z();
+      b.spin_a[l] = s.omega_norm_[ba], b.spin_b[l] = s.omega_norm_[bb];
+      const ContactHistory& h = pr.history;
+      b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
+      b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
+      b.impact[l] = h.impact_speed;
+    }
     sphere_contact_lanes<typename Law::rolling, typename Law::cohesion>(
         b, s.coeffs_.data(), cx.dt, cx.arm_mode == RollingArm::kAcrossSpin);
     for (int l = 0; l < b.count; ++l) {
@@ -321,33 +340,19 @@ struct System::Impl {
   template <class Law>
   DEMCAL_ALWAYS_INLINE static void batch_sphere_pair(const PairContext& cx, System& s, int p,
                                                      SphereBatch& b) {
-    const Pair& pr = s.pairs_[p];
+    Pair& pr = s.pairs_[p];
     const Vec3 d = s.m_pos_[pr.a] - s.m_pos_[pr.b];
     const double d2 = d.squaredNorm();
     const bool touching = d2 < pr.radius_sum * pr.radius_sum;
     s.pair_touch_[p] = touching;
-    if (!touching) {
-      forget(s.pairs_[p].history);
-      return;
-    }
-    const int l = b.count++;
-    const int ba = pr.body_a, bb = pr.body_b;
-    const Vec3 dv = s.vel_[ba] - s.vel_[bb];
-    const Vec3 &wa = s.omega_[ba], &wb = s.omega_[bb], &xa = s.omega_axis_[ba], &xb = s.omega_axis_[bb];
-    b.pair[l] = p, b.coeff[l] = pr.coeff;
+    // About half the listed pairs touch, in no order a branch predictor could learn: the pair goes
+    // into the next lane either way and only a touching one keeps it, and the rest of its inputs are
+    // gathered when the batch is full.
+    const int l = b.count;
+    b.pair[l] = p;
     b.dx[l] = d.x(), b.dy[l] = d.y(), b.dz[l] = d.z(), b.d2[l] = d2;
-    b.radius_sum[l] = pr.radius_sum, b.radius_eff[l] = pr.radius_eff, b.radius_b[l] = s.m_radius_[pr.b];
-    b.mass_eff[l] = pr.mass_eff;
-    b.dvx[l] = dv.x(), b.dvy[l] = dv.y(), b.dvz[l] = dv.z();
-    b.wax[l] = wa.x(), b.way[l] = wa.y(), b.waz[l] = wa.z(), b.wbx[l] = wb.x(), b.wby[l] = wb.y(),
-    b.wbz[l] = wb.z();
-    b.axx[l] = xa.x(), b.axy[l] = xa.y(), b.axz[l] = xa.z(), b.bxx[l] = xb.x(), b.bxy[l] = xb.y(),
-    b.bxz[l] = xb.z();
-    b.spin_a[l] = s.omega_norm_[ba], b.spin_b[l] = s.omega_norm_[bb];
-    const ContactHistory& h = pr.history;
-    b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
-    b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
-    b.impact[l] = h.impact_speed;
+    b.count = l + touching;
+    if (!touching & (pr.history.impact_speed >= 0)) pr.history = ContactHistory{};  // forget
     if (b.count == SphereBatch::kLanes) flush_spheres<Law>(cx, s, b);
   }
 
