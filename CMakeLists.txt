@@ -61,10 +61,10 @@ demcal_library(demcal_dem dem Eigen3::Eigen OpenMP::OpenMP_CXX)
 # hint inside the engine keeps them in registers. sqrt never needs errno here.
 target_compile_definitions(demcal_dem PRIVATE "EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
 target_compile_options(demcal_dem PRIVATE -fno-math-errno)
-# The sphere contact lanes select between results instead of branching; without trapping math the
+# The sphere lanes (contacts, steps) select between results instead of branching; without trapping math the
 # compiler may compute both sides of a select (a square root or quotient it then discards) and so
 # vectorise the loop. It changes no result: nothing here enables floating-point traps.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/dem/sphere_contact.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/dem/sphere_contact.cpp ${CMAKE_SOURCE_DIR}/dem/sphere_advance.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 demcal_library(demcal_experiments experiments demcal_dem tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 demcal_library(demcal_objectives objectives demcal_experiments)
 demcal_library(demcal_optimizers optimizers demcal_objectives NLopt::nlopt_cxx Ceres::ceres Boost::headers)

@@ -541,6 +541,7 @@ struct System::Impl {
     const int ncross = static_cast<int>(s.cross_groups_.size());
     const int nblocks = static_cast<int>(s.block_body_.size()) - 1;
     double d2 = 0;
+    const SphereMotion motion = s.sphere_motion();
     parallel_region(s.settings_.threads, [&] {
       WallScratch scratch(nw);
       SphereBatch batch{};
@@ -560,8 +561,8 @@ struct System::Impl {
           if (nw > 0) wall_contacts<Law>(s, i, scratch);
         }
         if (advance_h > 0)
-          for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i)
-            moved = std::max(moved, s.advance_body(i, advance_h, true));
+          moved = std::max(moved,
+                           s.advance_block(motion, s.block_body_[k], s.block_body_[k + 1], advance_h, true));
         if (nblocks > 1)
           s.block_seconds_[k] +=
               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -1402,7 +1403,8 @@ void System::kick(double h) {
 // each body's updates are those of separate passes, in the same order. Returns how far a member has
 // moved at most since the last neighbour-list build.
 double System::advance_body(int i, double h, bool close_previous) {
-  if (b_centred_[i] && b_isotropic_[i]) return advance_sphere(i, close_previous ? h : 0.5 * h, h);
+  if (b_centred_[i] && b_isotropic_[i])
+    return advance_sphere(sphere_motion(), i, close_previous ? h : 0.5 * h, h);
   const Mat3 r_before = rotation_of(i);
   // The previous step's closing half kick and this step's opening one use the same forces, so they
   // are one full kick (leapfrog); the rolling-torque clamp then limits the full step's spin change.
@@ -1413,24 +1415,25 @@ double System::advance_body(int i, double h, bool close_previous) {
   return place_members(i, r_after);
 }
 
-// advance_body for a plain sphere (one centred member, isotropic inertia), the same updates in the same
-// order with what a sphere does not need left out: no rotation matrix, omega = L / I.
-double System::advance_sphere(int i, double kick_h, double h) {
-  const double inv_i = inv_inertia_[i].x();
-  vel_[i] += force_[i] * (kick_h / mass_[i]);
-  angmom_[i] += torque_[i] * kick_h;
-  const Vec3 tr = rolling_torque_[i];
-  if (tr.squaredNorm() != 0) {  // the clamp of kick_body
-    const Vec3 w = angmom_[i] * inv_i;
-    if (w.squaredNorm() != 0) angmom_[i] += tr * (kick_h * rolling_stop_scale(w, tr * (kick_h * inv_i)));
+SphereMotion System::sphere_motion() {
+  return SphereMotion{vel_.data(),        angmom_.data(),         pos_.data(),           omega_.data(),
+                      omega_axis_.data(), quat_.data(),           omega_norm_.data(),    force_.data(),
+                      torque_.data(),     rolling_torque_.data(), inv_inertia_.data(),   mass_.data(),
+                      b_first_.data(),    m_pos_.data(),          m_pos_at_build_.data()};
+}
+
+double System::advance_block(const SphereMotion& motion, int i0, int i1, double h, bool close_previous) {
+  const double kick_h = close_previous ? h : 0.5 * h;
+  double moved = 0;
+  int run = i0;  // first body of the current run of plain spheres
+  for (int i = i0; i < i1; ++i) {
+    if (b_centred_[i] && b_isotropic_[i]) continue;
+    if (run < i) moved = std::max(moved, advance_spheres(motion, run, i, kick_h, h));
+    moved = std::max(moved, advance_body(i, h, close_previous));
+    run = i + 1;
   }
-  pos_[i] += vel_[i] * h;
-  const Vec3 half = angmom_[i] * (0.5 * h * inv_i);  // drift_body's first-order quaternion
-  quat_[i] = (Quat(1.0, half.x(), half.y(), half.z()) * quat_[i]).normalized();
-  store_spin(i, angmom_[i] * inv_i);  // body_kinematics
-  const int m = b_first_[i];          // place_members
-  m_pos_[m] = pos_[i];
-  return (m_pos_[m] - m_pos_at_build_[m]).squaredNorm();
+  if (run < i1) moved = std::max(moved, advance_spheres(motion, run, i1, kick_h, h));
+  return moved;
 }
 
 double System::advance_bodies(double h, bool close_previous) {
@@ -1438,12 +1441,12 @@ double System::advance_bodies(double h, bool close_previous) {
   double d2 = 0;
   const std::vector<int>& blocks = thread_blocks();
   const int nblocks = static_cast<int>(blocks.size()) - 1;
+  const SphereMotion motion = sphere_motion();
   parallel_region(settings_.threads, [&] {
     double moved = 0;
 #pragma omp for schedule(static) nowait
     for (int k = 0; k < nblocks; ++k)
-      for (int i = blocks[k]; i < blocks[k + 1]; ++i)
-        moved = std::max(moved, advance_body(i, h, close_previous));
+      moved = std::max(moved, advance_block(motion, blocks[k], blocks[k + 1], h, close_previous));
 #pragma omp critical(demcal_advance_moved)
     d2 = std::max(d2, moved);
   });

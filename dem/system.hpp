@@ -14,6 +14,7 @@
 #include "dem/contact_law.hpp"
 #include "dem/material.hpp"
 #include "dem/restitution.hpp"
+#include "dem/sphere_advance.hpp"
 #include "dem/sphere_contact.hpp"
 #include "dem/wall.hpp"
 
@@ -166,7 +167,9 @@ class System {
   // One body's part of advance_bodies; returns its largest squared member displacement since the
   // last list build.
   double advance_body(int i, double h, bool close_previous);
-  double advance_sphere(int i, double kick_h, double h);  // advance_body of a plain sphere
+  // advance_body for bodies [i0, i1), the runs of plain spheres among them a run at a time.
+  double advance_block(const SphereMotion& motion, int i0, int i1, double h, bool close_previous);
+  SphereMotion sphere_motion();  // views of the arrays a sphere's step reads and writes
   // The forces of this step and then, in the same parallel pass, the next step's advance by h (with
   // the closing half kick merged in); returns how far a member has moved at most since the last build.
   double forces_then_advance(double h);

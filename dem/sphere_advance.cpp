@@ -1,0 +1,111 @@
+#include "dem/sphere_advance.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace demcal::dem {
+
+namespace {
+
+// Eigen's orders: a 3-vector dot product adds the first two terms, then the third; a 4-vector one adds
+// x^2 + z^2 and y^2 + w^2 (two lanes of two), then the two.
+inline double dot3(double ax, double ay, double az, double bx, double by, double bz) {
+  return (ax * bx + ay * by) + az * bz;
+}
+
+}  // namespace
+
+double advance_sphere(const SphereMotion& m, int i, double kick_h, double h) {
+  const double inv_i = m.inv_inertia[i].x();
+  m.vel[i] += m.force[i] * (kick_h / m.mass[i]);
+  m.angmom[i] += m.torque[i] * kick_h;
+  // Rolling resistance may stop a rotation but never reverse it within the step: of the impulse that
+  // changes omega by dw, all of it, unless it would reverse the spin, then just enough to stop it.
+  const Vec3 tr = m.rolling_torque[i];
+  if (tr.squaredNorm() != 0) {
+    const Vec3 w = m.angmom[i] * inv_i;
+    if (w.squaredNorm() != 0) {
+      const Vec3 dw = tr * (kick_h * inv_i);
+      const double wn = w.norm();
+      const double along = -dw.dot(w) / wn;  // reduction of |omega| along its direction
+      m.angmom[i] += tr * (kick_h * (along > wn ? wn / along : 1.0));
+    }
+  }
+  m.pos[i] += m.vel[i] * h;
+  const Vec3 half = m.angmom[i] * (0.5 * h * inv_i);  // first-order quaternion
+  m.quat[i] = (Quat(1.0, half.x(), half.y(), half.z()) * m.quat[i]).normalized();
+  const Vec3 omega = m.angmom[i] * inv_i;
+  m.omega[i] = omega;
+  m.omega_norm[i] = omega.norm();
+  m.omega_axis[i] = m.omega_norm[i] > 0 ? Vec3(omega / m.omega_norm[i]) : Vec3::Zero();
+  const int k = m.first_member[i];
+  m.member_pos[k] = m.pos[i];
+  return (m.member_pos[k] - m.member_pos_at_build[k]).squaredNorm();
+}
+
+// Branches are selects, which pick one already rounded result, and every product and sum is written in
+// the order Eigen evaluates advance_sphere's.
+__attribute__((target_clones("avx512f", "avx2", "default"))) double advance_spheres(const SphereMotion& m,
+                                                                                    int i0, int i1,
+                                                                                    double kick_h, double h) {
+  double* vel = m.vel->data();
+  double* angmom = m.angmom->data();
+  double* pos = m.pos->data();
+  double* quat = m.quat->coeffs().data();  // x, y, z, w
+  double* omega = m.omega->data();
+  double* axis = m.omega_axis->data();
+  const double* force = m.force->data();
+  const double* torque = m.torque->data();
+  const double* rolling = m.rolling_torque->data();
+  const double* inv_inertia = m.inv_inertia->data();
+#pragma omp simd
+  for (int i = i0; i < i1; ++i) {
+    const int v = 3 * i, q = 4 * i;
+    const double inv_i = inv_inertia[v];
+    const double c = kick_h / m.mass[i];
+    const double vx = vel[v] + force[v] * c, vy = vel[v + 1] + force[v + 1] * c,
+                 vz = vel[v + 2] + force[v + 2] * c;
+    double lx = angmom[v] + torque[v] * kick_h, ly = angmom[v + 1] + torque[v + 1] * kick_h,
+           lz = angmom[v + 2] + torque[v + 2] * kick_h;
+    const double tx = rolling[v], ty = rolling[v + 1], tz = rolling[v + 2];
+    const double wx = lx * inv_i, wy = ly * inv_i, wz = lz * inv_i;
+    const double w2 = dot3(wx, wy, wz, wx, wy, wz);
+    const double dwx = tx * (kick_h * inv_i), dwy = ty * (kick_h * inv_i), dwz = tz * (kick_h * inv_i);
+    const double wn = std::sqrt(w2);
+    const double along = -dot3(dwx, dwy, dwz, wx, wy, wz) / wn;
+    const double share = kick_h * (along > wn ? wn / along : 1.0);
+    const bool clamp = (dot3(tx, ty, tz, tx, ty, tz) != 0) & (w2 != 0);
+    lx = clamp ? lx + tx * share : lx, ly = clamp ? ly + ty * share : ly, lz = clamp ? lz + tz * share : lz;
+    vel[v] = vx, vel[v + 1] = vy, vel[v + 2] = vz;
+    angmom[v] = lx, angmom[v + 1] = ly, angmom[v + 2] = lz;
+    pos[v] = pos[v] + vx * h, pos[v + 1] = pos[v + 1] + vy * h, pos[v + 2] = pos[v + 2] + vz * h;
+    // (1, half) * q as Eigen's SSE2 quaternion product forms it, then normalised.
+    const double hx = lx * (0.5 * h * inv_i), hy = ly * (0.5 * h * inv_i), hz = lz * (0.5 * h * inv_i);
+    const double bx = quat[q], by = quat[q + 1], bz = quat[q + 2], bw = quat[q + 3];
+    const double rx = (1.0 * bx + hy * bz) - (hz * by - hx * bw);
+    const double ry = (1.0 * by + hy * bw) + (hz * bx - hx * bz);
+    const double rz = (1.0 * bz - hy * bx) + (hz * bw + hx * by);
+    const double rw = (1.0 * bw - hy * by) - (hz * bz + hx * bx);
+    const double r2 = (rx * rx + rz * rz) + (ry * ry + rw * rw);
+    const double rn = std::sqrt(r2);
+    const bool unit = r2 > 0;
+    quat[q] = unit ? rx / rn : rx, quat[q + 1] = unit ? ry / rn : ry;
+    quat[q + 2] = unit ? rz / rn : rz, quat[q + 3] = unit ? rw / rn : rw;
+    const double ox = lx * inv_i, oy = ly * inv_i, oz = lz * inv_i;
+    const double on = std::sqrt(dot3(ox, oy, oz, ox, oy, oz));
+    omega[v] = ox, omega[v + 1] = oy, omega[v + 2] = oz;
+    m.omega_norm[i] = on;
+    const bool spinning = on > 0;
+    axis[v] = spinning ? ox / on : 0.0, axis[v + 1] = spinning ? oy / on : 0.0,
+    axis[v + 2] = spinning ? oz / on : 0.0;
+  }
+  double moved = 0;
+  for (int i = i0; i < i1; ++i) {
+    const int k = m.first_member[i];
+    m.member_pos[k] = m.pos[i];
+    moved = std::max(moved, (m.member_pos[k] - m.member_pos_at_build[k]).squaredNorm());
+  }
+  return moved;
+}
+
+}  // namespace demcal::dem

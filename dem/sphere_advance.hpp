@@ -1,0 +1,32 @@
+#pragma once
+// The time step of plain spheres (one centred member, isotropic inertia): the closing and opening half
+// kicks merged into one, the rolling-resistance clamp, the drift, the first-order quaternion update,
+// the spin the next contacts read, and the member position. advance_spheres does it for a run of
+// bodies lane by lane, so that the compiler turns the square roots and divisions of several spheres
+// into one vector instruction each; each lane does the same operations in the same order as
+// advance_sphere on one body, and a test holds the two to the same bits.
+#include "dem/math.hpp"
+
+namespace demcal::dem {
+
+// The engine's per-body arrays (indexed by slot) and per-member positions that a sphere's step reads
+// and writes.
+struct SphereMotion {
+  Vec3 *vel, *angmom, *pos, *omega, *omega_axis;
+  Quat* quat;
+  double* omega_norm;
+  const Vec3 *force, *torque, *rolling_torque, *inv_inertia;
+  const double* mass;
+  const int* first_member;
+  Vec3* member_pos;
+  const Vec3* member_pos_at_build;
+};
+
+// Sphere i by kick_h (the merged kicks) and h (the drift); returns its member's squared displacement
+// since the last list build.
+double advance_sphere(const SphereMotion& m, int i, double kick_h, double h);
+
+// Spheres [i0, i1), the same updates; returns the largest squared member displacement among them.
+double advance_spheres(const SphereMotion& m, int i0, int i1, double kick_h, double h);
+
+}  // namespace demcal::dem

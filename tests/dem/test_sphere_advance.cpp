@@ -1,0 +1,93 @@
+// The lane form of a plain sphere's time step against its scalar form: the same bits for every sphere,
+// whatever run it is advanced in, with and without rolling resistance to clamp.
+#include <catch2/catch.hpp>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "dem/sphere_advance.hpp"
+
+using namespace demcal::dem;
+
+namespace {
+
+// The arrays of n spheres, one member each (members in reverse order, so the member index matters).
+struct Spheres {
+  std::vector<Vec3> vel, angmom, pos, omega, axis, force, torque, rolling, inv_inertia, member_pos, at_build;
+  std::vector<Quat> quat;
+  std::vector<double> spin, mass;
+  std::vector<int> first;
+
+  Spheres(int n, std::mt19937_64& rng) {
+    std::uniform_real_distribution<double> u(-1, 1), unit(0, 1);
+    const auto vec = [&](double scale) { return Vec3(scale * Vec3(u(rng), u(rng), u(rng))); };
+    for (int i = 0; i < n; ++i) {
+      const int kind = i % 5;  // 0: at rest, 1: no rolling torque, 2: a torque that stops the spin
+      vel.push_back(kind == 0 ? Vec3::Zero() : vec(0.5));
+      angmom.push_back(kind == 0 ? Vec3::Zero() : vec(1e-7));
+      pos.push_back(vec(0.05));
+      omega.push_back(Vec3::Zero());
+      axis.push_back(Vec3::Zero());
+      force.push_back(vec(1e-3));
+      torque.push_back(vec(1e-7));
+      const double inertia = 1e-11 * (0.5 + unit(rng));
+      inv_inertia.push_back(Vec3::Constant(1 / inertia));
+      // A rolling torque against the spin, large enough in kind 2 to reverse it within the step.
+      const Vec3 w = angmom.back() / inertia;
+      rolling.push_back(kind == 1 || kind == 0 ? Vec3::Zero()
+                                               : Vec3(-(kind == 2 ? 1e-2 : 1e-8) * w + vec(1e-9)));
+      quat.push_back(Quat(u(rng), u(rng), u(rng), u(rng)).normalized());
+      spin.push_back(0);
+      mass.push_back(1e-5 * (0.5 + unit(rng)));
+      first.push_back(n - 1 - i);
+      member_pos.push_back(Vec3::Zero());
+      at_build.push_back(vec(0.05));
+    }
+  }
+  SphereMotion motion() {
+    return SphereMotion{vel.data(),         angmom.data(), pos.data(),   omega.data(),      axis.data(),
+                        quat.data(),        spin.data(),   force.data(), torque.data(),     rolling.data(),
+                        inv_inertia.data(), mass.data(),   first.data(), member_pos.data(), at_build.data()};
+  }
+};
+
+bool same_bits(const double* a, const double* b, size_t n) {
+  return std::memcmp(a, b, n * sizeof(double)) == 0;
+}
+bool same(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  return same_bits(a.data()->data(), b.data()->data(), 3 * a.size());
+}
+
+}  // namespace
+
+TEST_CASE("sphere step lanes give the scalar step's bits", "[integrator][lanes]") {
+  const int n = 203;  // not a multiple of any vector width
+  std::mt19937_64 rng(4242);
+  Spheres scalar(n, rng);
+  Spheres lanes = scalar;
+  const double h = 1e-5;
+  int stopped = 0;
+  for (int step = 0; step < 20; ++step) {
+    const double kick_h = step == 0 ? 0.5 * h : h;
+    double moved_scalar = 0, moved_lanes = 0;
+    const SphereMotion ms = scalar.motion(), ml = lanes.motion();
+    const std::vector<Vec3> before = scalar.angmom;
+    for (int i = 0; i < n; ++i) moved_scalar = std::max(moved_scalar, advance_sphere(ms, i, kick_h, h));
+    // Runs of every length from 1 to 13, as the engine's blocks cut them.
+    for (int i0 = 0, len = 1; i0 < n; i0 += len, len = len % 13 + 1)
+      moved_lanes = std::max(moved_lanes, advance_spheres(ml, i0, std::min(n, i0 + len), kick_h, h));
+    CHECK(moved_scalar == moved_lanes);
+    CHECK(moved_scalar > 0);
+    if (step == 0)
+      for (int i = 2; i < n; i += 5) stopped += scalar.angmom[i].norm() < 0.1 * before[i].norm();
+  }
+  CHECK(same(scalar.vel, lanes.vel));
+  CHECK(same(scalar.angmom, lanes.angmom));
+  CHECK(same(scalar.pos, lanes.pos));
+  CHECK(same(scalar.omega, lanes.omega));
+  CHECK(same(scalar.axis, lanes.axis));
+  CHECK(same(scalar.member_pos, lanes.member_pos));
+  CHECK(same_bits(scalar.spin.data(), lanes.spin.data(), n));
+  CHECK(same_bits(scalar.quat.data()->coeffs().data(), lanes.quat.data()->coeffs().data(), 4 * n));
+  CHECK(stopped > 30);  // the clamp stopped spins (kind 2), so its select was taken both ways
+}
