@@ -10,6 +10,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "dem/member_placement.hpp"
 #include "dem/parallel.hpp"
 #include "dem/sphere_contact.hpp"
 #include "dem/timestep.hpp"
@@ -909,13 +910,8 @@ double System::place_members(int i, const Mat3& r) {
     m_pos_[m0] = pos_[i];
     return (m_pos_[m0] - m_pos_at_build_[m0]).squaredNorm();
   }
-  double d2 = 0;
-  for (int m = m0; m < m1; ++m) {
-    m_arm_[m] = r * m_offset_[m];
-    m_pos_[m] = pos_[i] + m_arm_[m];
-    d2 = std::max(d2, (m_pos_[m] - m_pos_at_build_[m]).squaredNorm());
-  }
-  return d2;
+  return dem::place_members(r, pos_[i], m1 - m0, &m_offset_[m0], &m_arm_[m0], &m_pos_[m0],
+                            &m_pos_at_build_[m0]);
 }
 
 void System::update_members() {
