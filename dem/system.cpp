@@ -1191,28 +1191,36 @@ void System::rebuild() {
       const int t = omp_get_thread_num();
       auto& out = per_thread[t];
       out.clear();
+      // The candidates of the last member's cell and body: a clump's members lie next to each other
+      // in storage and in space, so several in a row share them and the 27 cells are visited once.
+      std::vector<int> candidates;
+      int cached_cell = -1, cached_body = -1;
 #pragma omp for schedule(static)
       for (int a = 0; a < nm; ++a) {
         const int c = cell_of[a];
-        const long cx = c % dims[0], cy = (c / dims[0]) % dims[1], cz = c / (dims[0] * dims[1]);
-        // Members are stored body by body, so the partners of a (b > a, another body) are exactly the
-        // members from the end of a's body on; each cell lists its members in ascending order, so they
-        // are the tail of its list.
         const int ba = m_body_[a];
-        const int first_partner = b_first_[ba] + b_count_[ba];
-        for (long z = std::max(0L, cz - 1); z <= std::min(dims[2] - 1, cz + 1); ++z)
-          for (long y = std::max(0L, cy - 1); y <= std::min(dims[1] - 1, cy + 1); ++y)
-            for (long x = std::max(0L, cx - 1); x <= std::min(dims[0] - 1, cx + 1); ++x) {
-              const long cc = (z * dims[1] + y) * dims[0] + x;
-              const int end = cell_start[cc + 1];
-              int k = end;
-              while (k > cell_start[cc] && sorted[k - 1] >= first_partner) --k;
-              for (; k < end; ++k) {
-                const int b = sorted[k];
-                const double reach = m_radius_[a] + m_radius_[b] + skin;
-                if ((m_pos_[a] - m_pos_[b]).squaredNorm() < reach * reach) out.push_back(make_pair(a, b));
+        if (c != cached_cell || ba != cached_body) {
+          cached_cell = c, cached_body = ba;
+          candidates.clear();
+          const long cx = c % dims[0], cy = (c / dims[0]) % dims[1], cz = c / (dims[0] * dims[1]);
+          // Members are stored body by body, so the partners of a (b > a, another body) are exactly
+          // the members from the end of a's body on; each cell lists its members in ascending order,
+          // so they are the tail of its list.
+          const int first_partner = b_first_[ba] + b_count_[ba];
+          for (long z = std::max(0L, cz - 1); z <= std::min(dims[2] - 1, cz + 1); ++z)
+            for (long y = std::max(0L, cy - 1); y <= std::min(dims[1] - 1, cy + 1); ++y)
+              for (long x = std::max(0L, cx - 1); x <= std::min(dims[0] - 1, cx + 1); ++x) {
+                const long cc = (z * dims[1] + y) * dims[0] + x;
+                const int end = cell_start[cc + 1];
+                int k = end;
+                while (k > cell_start[cc] && sorted[k - 1] >= first_partner) --k;
+                candidates.insert(candidates.end(), sorted.begin() + k, sorted.begin() + end);
               }
-            }
+        }
+        for (const int b : candidates) {
+          const double reach = m_radius_[a] + m_radius_[b] + skin;
+          if ((m_pos_[a] - m_pos_[b]).squaredNorm() < reach * reach) out.push_back(make_pair(a, b));
+        }
       }
       // Each thread copies its own finds into place, in thread order.
 #pragma omp single
