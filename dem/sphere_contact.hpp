@@ -88,6 +88,62 @@ DEMCAL_ALWAYS_INLINE inline void sphere_sides(const SpherePair& sp, const Sphere
   }
 }
 
+// Rolling lever arm for contact offset r of a body spinning at |omega| = w about unit `axis`.
+DEMCAL_ALWAYS_INLINE inline double arm(const Vec3& r, const Vec3& axis, double w, RollingArm mode) {
+  if (mode == RollingArm::kCentreOfMass || w == 0) return r.norm();
+  return (r - axis * axis.dot(r)).norm();
+}
+
+// What one touching pair of clump members (or of a clump member and a sphere) needs besides its geometry.
+struct MemberPair {
+  Vec3 member_b;            // position of member b
+  Vec3 centre_a, centre_b;  // the bodies' centres of mass
+  Vec3 vel_a, vel_b, omega_a, omega_b, axis_a, axis_b;
+  double spin_a, spin_b;  // |omega_a|, |omega_b|
+  double radius_b;        // of member b
+  double mass_eff;        // the body pair's, times this contact's stiffness share
+  const PairCoefficients* coeffs;
+};
+
+// What a touching pair of clump members adds to each of its bodies.
+template <class Law, class DampingOf>
+DEMCAL_ALWAYS_INLINE inline void member_sides(const MemberPair& mp, const SphereOverlap& g, double dt,
+                                              RollingArm arm_mode, ContactHistory& history,
+                                              DampingOf damping_of, ContactSide& side_a,
+                                              ContactSide& side_b) {
+  const double rb_contact = mp.radius_b - 0.5 * g.overlap;
+  ContactInput in;
+  in.overlap = g.overlap;
+  in.sqrt_rd = g.sqrt_rd;
+  in.normal = g.normal;
+  in.omega_a = mp.omega_a;
+  in.omega_b = mp.omega_b;
+  in.axis_a = mp.axis_a;
+  in.axis_b = mp.axis_b;
+  // Lever arms from each body's centre of mass to the contact point, halfway through the overlap.
+  const Vec3 point = mp.member_b + g.normal * rb_contact;
+  const Vec3 arm_a = point - mp.centre_a;
+  const Vec3 arm_b = point - mp.centre_b;
+  in.relative_velocity = (mp.vel_a + mp.omega_a.cross(arm_a)) - (mp.vel_b + mp.omega_b.cross(arm_b));
+  in.arm_a = arm(arm_a, in.axis_a, mp.spin_a, arm_mode);
+  in.arm_b = arm(arm_b, in.axis_b, mp.spin_b, arm_mode);
+  in.radius_eff = g.radius_eff;
+  in.mass_eff = mp.mass_eff;
+  in.sqrt_rd_mass = std::sqrt(g.sqrt_rd * in.mass_eff);
+  in.dt = dt;
+  in.coeffs = mp.coeffs;
+  in.b_is_wall = false;
+  ContactOutput out;
+  Law::compute(in, history, out, damping_of);
+  const Vec3 fb = -out.force_on_a;
+  side_a = ContactSide{out.force_on_a, arm_a.cross(out.force_on_a), out.rolling_torque_a};
+  side_b = ContactSide{fb, arm_b.cross(fb), out.rolling_torque_b};
+  if constexpr (Law::has_elastic_rolling) {
+    side_a.torque += out.elastic_rolling_torque_a;
+    side_b.torque -= out.elastic_rolling_torque_a;
+  }
+}
+
 // --- Lane form -------------------------------------------------------------------------------------
 
 struct SphereContactBatch {
@@ -113,11 +169,39 @@ struct SphereContactBatch {
   alignas(64) double tbx[kLanes], tby[kLanes], tbz[kLanes], rbx[kLanes], rby[kLanes], rbz[kLanes];
 };
 
+// Touching member pairs of clumps, with their geometry (and stiffness share) already found.
+struct MemberContactBatch {
+  static constexpr int kLanes = 8;
+  int count = 0;
+  int pair[kLanes];
+  int coeff[kLanes];
+  // Inputs: the overlap (unit normal from b to a, depth, R*, sqrt(R* depth)), member b's position and
+  // radius, the reduced mass times the stiffness share, the bodies' centres and motion.
+  alignas(64) double nx[kLanes], ny[kLanes], nz[kLanes], overlap[kLanes], radius_eff[kLanes], sqrt_rd[kLanes];
+  alignas(64) double mbx[kLanes], mby[kLanes], mbz[kLanes], radius_b[kLanes], mass_eff[kLanes];
+  alignas(64) double cax[kLanes], cay[kLanes], caz[kLanes], cbx[kLanes], cby[kLanes], cbz[kLanes];
+  alignas(64) double vax[kLanes], vay[kLanes], vaz[kLanes], vbx[kLanes], vby[kLanes], vbz[kLanes];
+  alignas(64) double wax[kLanes], way[kLanes], waz[kLanes], wbx[kLanes], wby[kLanes], wbz[kLanes];
+  alignas(64) double axx[kLanes], axy[kLanes], axz[kLanes], bxx[kLanes], bxy[kLanes], bxz[kLanes];
+  alignas(64) double spin_a[kLanes], spin_b[kLanes];
+  alignas(64) double shx[kLanes], shy[kLanes], shz[kLanes], rtx[kLanes], rty[kLanes], rtz[kLanes];
+  alignas(64) double impact[kLanes];
+  // Outputs, as SphereContactBatch's.
+  alignas(64) double fx[kLanes], fy[kLanes], fz[kLanes], tax[kLanes], tay[kLanes], taz[kLanes];
+  alignas(64) double rax[kLanes], ray[kLanes], raz[kLanes];
+  alignas(64) double tbx[kLanes], tby[kLanes], tbz[kLanes], rbx[kLanes], rby[kLanes], rbz[kLanes];
+};
+
 // All kLanes lanes of the batch; arm_across_spin is RollingArm::kAcrossSpin. Defined in
 // sphere_contact.cpp for the rolling and cohesion laws of the engine, compiled for each vector width the
 // machine may offer and chosen when the program loads.
 template <class Rolling, class Cohesion>
 void sphere_contact_lanes(SphereContactBatch& b, const PairCoefficients* coeffs, double dt,
+                          bool arm_across_spin);
+
+// The member pairs of the batch, the lane form of member_sides.
+template <class Rolling, class Cohesion>
+void member_contact_lanes(MemberContactBatch& b, const PairCoefficients* coeffs, double dt,
                           bool arm_across_spin);
 
 }  // namespace demcal::dem

@@ -144,12 +144,6 @@ struct System::Impl {
     return beta_table_b[i - 1] + t * (beta_table_b[i] - beta_table_b[i - 1]);
   }
 
-  // Rolling lever arm for contact offset r of a body spinning at |omega| = w about unit `axis`.
-  DEMCAL_ALWAYS_INLINE static double arm(const Vec3& r, const Vec3& axis, double w, RollingArm mode) {
-    if (mode == RollingArm::kCentreOfMass || w == 0) return r.norm();
-    return (r - axis * axis.dot(r)).norm();
-  }
-
   // Clears the history of a pair that no longer touches; most listed pairs never touched, and their
   // history is left unwritten.
   DEMCAL_ALWAYS_INLINE static void forget(ContactHistory& h) {
@@ -180,47 +174,6 @@ struct System::Impl {
     ++sums.contacts;
   }
 
-  // What a touching pair of clump members adds to each of its bodies.
-  template <class Law, class DampingOf>
-  DEMCAL_ALWAYS_INLINE static void member_sides(const PairContext& cx, const Pair& pr, const PairGeometry& g,
-                                                double share, ContactHistory& history, DampingOf damping_of,
-                                                PairSide& side_a, PairSide& side_b) {
-    const System& s = *cx.s;
-    const int ba = pr.body_a, bb = pr.body_b;
-    const double rb_contact = s.m_radius_[pr.b] - 0.5 * g.overlap;
-    const Vec3 wa = s.omega_[ba], wb = s.omega_[bb];
-    ContactInput in;
-    in.overlap = g.overlap;
-    in.sqrt_rd = g.sqrt_rd;
-    in.normal = g.normal;
-    in.omega_a = wa;
-    in.omega_b = wb;
-    in.axis_a = s.omega_axis_[ba];
-    in.axis_b = s.omega_axis_[bb];
-    // Lever arms from each body's centre of mass to the contact point, halfway through the overlap.
-    const Vec3 point = s.m_pos_[pr.b] + g.normal * rb_contact;
-    const Vec3 arm_a = point - s.pos_[ba];
-    const Vec3 arm_b = point - s.pos_[bb];
-    in.relative_velocity = (s.vel_[ba] + wa.cross(arm_a)) - (s.vel_[bb] + wb.cross(arm_b));
-    in.arm_a = arm(arm_a, in.axis_a, s.omega_norm_[ba], cx.arm_mode);
-    in.arm_b = arm(arm_b, in.axis_b, s.omega_norm_[bb], cx.arm_mode);
-    in.radius_eff = g.radius_eff;
-    in.mass_eff = pr.mass_eff * share;
-    in.sqrt_rd_mass = std::sqrt(g.sqrt_rd * in.mass_eff);
-    in.dt = cx.dt;
-    in.coeffs = &s.coeffs_[pr.coeff];
-    in.b_is_wall = false;
-    ContactOutput out;
-    Law::compute(in, history, out, damping_of);
-    const Vec3 fb = -out.force_on_a;
-    side_a = PairSide{out.force_on_a, arm_a.cross(out.force_on_a), out.rolling_torque_a};
-    side_b = PairSide{fb, arm_b.cross(fb), out.rolling_torque_b};
-    if constexpr (Law::has_elastic_rolling) {
-      side_a.torque += out.elastic_rolling_torque_a;
-      side_b.torque -= out.elastic_rolling_torque_a;
-    }
-  }
-
   // Force of one touching pair; `share` is its stiffness share of the body-pair mass. Writes what the
   // pair adds to each of its two bodies.
   // Accumulate: add into the bodies' sums (a group inside one block); else write pair_side_ (a cross group).
@@ -239,7 +192,12 @@ struct System::Impl {
                           pr.mass_eff * share,     &s.coeffs_[pr.coeff]};
       sphere_sides<Law>(sp, g, cx.dt, cx.arm_mode, pr.history, damping_of, side_a, side_b);
     } else {
-      member_sides<Law>(cx, pr, g, share, pr.history, damping_of, side_a, side_b);
+      const int ba = pr.body_a, bb = pr.body_b;
+      const MemberPair mp{s.m_pos_[pr.b],      s.pos_[ba],          s.pos_[bb],        s.vel_[ba],
+                          s.vel_[bb],          s.omega_[ba],        s.omega_[bb],      s.omega_axis_[ba],
+                          s.omega_axis_[bb],   s.omega_norm_[ba],   s.omega_norm_[bb], s.m_radius_[pr.b],
+                          pr.mass_eff * share, &s.coeffs_[pr.coeff]};
+      member_sides<Law>(mp, g, cx.dt, cx.arm_mode, pr.history, damping_of, side_a, side_b);
     }
     System& ms = const_cast<System&>(s);
     if constexpr (Accumulate) {
@@ -292,6 +250,13 @@ struct System::Impl {
   }
 
   using SphereBatch = SphereContactBatch;
+  using MemberBatch = MemberContactBatch;
+  // A thread's two batches. At most one holds contacts at a time: each is computed and added before a
+  // contact goes into the other, so every body's sum keeps the pair order.
+  struct Batches {
+    SphereBatch spheres;
+    MemberBatch members;
+  };
   // Whether the pairs of plain spheres go through the batch kernel, which is written for this normal
   // and tangential law.
   template <class Law>
@@ -357,12 +322,101 @@ struct System::Impl {
     if (b.count == SphereBatch::kLanes) flush_spheres<Law>(cx, s, b);
   }
 
+  // Computes the member batch and adds each contact to its bodies' sums, in lane order (pair order).
+  template <class Law>
+  static void flush_members(const PairContext& cx, System& s, MemberBatch& b) {
+    if (b.count == 0) return;
+    for (int l = 0; l < b.count; ++l) {
+      const Pair& pr = s.pairs_[b.pair[l]];
+      const int ba = pr.body_a, bb = pr.body_b;
+      const Vec3 &mb = s.m_pos_[pr.b], &ca = s.pos_[ba], &cb = s.pos_[bb];
+      const Vec3 &va = s.vel_[ba], &vb = s.vel_[bb], &wa = s.omega_[ba], &wb = s.omega_[bb];
+      const Vec3 &xa = s.omega_axis_[ba], &xb = s.omega_axis_[bb];
+      b.coeff[l] = pr.coeff;
+      b.mbx[l] = mb.x(), b.mby[l] = mb.y(), b.mbz[l] = mb.z(), b.radius_b[l] = s.m_radius_[pr.b];
+      b.cax[l] = ca.x(), b.cay[l] = ca.y(), b.caz[l] = ca.z(), b.cbx[l] = cb.x(), b.cby[l] = cb.y(),
+      b.cbz[l] = cb.z();
+      b.vax[l] = va.x(), b.vay[l] = va.y(), b.vaz[l] = va.z(), b.vbx[l] = vb.x(), b.vby[l] = vb.y(),
+      b.vbz[l] = vb.z();
+      b.wax[l] = wa.x(), b.way[l] = wa.y(), b.waz[l] = wa.z(), b.wbx[l] = wb.x(), b.wby[l] = wb.y(),
+      b.wbz[l] = wb.z();
+      b.axx[l] = xa.x(), b.axy[l] = xa.y(), b.axz[l] = xa.z(), b.bxx[l] = xb.x(), b.bxy[l] = xb.y(),
+      b.bxz[l] = xb.z();
+      b.spin_a[l] = s.omega_norm_[ba], b.spin_b[l] = s.omega_norm_[bb];
+      const ContactHistory& h = pr.history;
+      b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
+      b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
+      b.impact[l] = h.impact_speed;
+    }
+    member_contact_lanes<typename Law::rolling, typename Law::cohesion>(
+        b, s.coeffs_.data(), cx.dt, cx.arm_mode == RollingArm::kAcrossSpin);
+    for (int l = 0; l < b.count; ++l) {
+      Pair& pr = s.pairs_[b.pair[l]];
+      pr.history.shear = Vec3(b.shx[l], b.shy[l], b.shz[l]);
+      pr.history.rolling_torque = Vec3(b.rtx[l], b.rty[l], b.rtz[l]);
+      pr.history.impact_speed = b.impact[l];
+      const Vec3 force(b.fx[l], b.fy[l], b.fz[l]);
+      add_side(s.body_sums_[pr.body_a],
+               PairSide{force, Vec3(b.tax[l], b.tay[l], b.taz[l]), Vec3(b.rax[l], b.ray[l], b.raz[l])});
+      add_side(s.body_sums_[pr.body_b],
+               PairSide{-force, Vec3(b.tbx[l], b.tby[l], b.tbz[l]), Vec3(b.rbx[l], b.rby[l], b.rbz[l])});
+    }
+    b.count = 0;
+  }
+
+  // Touching member pair p with overlap g and its stiffness share into the member batch.
+  template <class Law>
+  DEMCAL_ALWAYS_INLINE static void batch_member_pair(const PairContext& cx, System& s, int p,
+                                                     const PairGeometry& g, double share, MemberBatch& b) {
+    const int l = b.count++;
+    b.pair[l] = p;
+    b.nx[l] = g.normal.x(), b.ny[l] = g.normal.y(), b.nz[l] = g.normal.z();
+    b.overlap[l] = g.overlap, b.radius_eff[l] = g.radius_eff, b.sqrt_rd[l] = g.sqrt_rd;
+    b.mass_eff[l] = s.pairs_[p].mass_eff * share;
+    if (b.count == MemberBatch::kLanes) flush_members<Law>(cx, s, b);
+  }
+
+  // pair_group for a group inside one block whose contacts go through the member batch: the
+  // geometry (and, for several pairs, the stiffness shares) first, then the touching pairs in order.
+  template <class Law>
+  static void batch_member_group(const PairContext& cx, System& s, int p0, int p1, MemberBatch& b) {
+    if (p1 - p0 == 1) {
+      PairGeometry g;
+      const bool touching = pair_geometry(s, s.pairs_[p0], g);
+      s.pair_touch_[p0] = touching;
+      if (touching)
+        batch_member_pair<Law>(cx, s, p0, g, 1.0, b);
+      else
+        forget(s.pairs_[p0].history);
+      return;
+    }
+    double sum = 0;
+    for (int p = p0; p < p1; ++p) {
+      PairGeometry& g = s.pair_geometry_[p];
+      const Pair& pr = s.pairs_[p];
+      const bool touching = pair_geometry(s, pr, g);
+      s.pair_touch_[p] = touching;
+      if (!touching) continue;
+      s.pair_stiffness_[p] = 2.0 * s.coeffs_[pr.coeff].youngs_eff * g.sqrt_rd;  // hertz_normal_stiffness
+      sum += s.pair_stiffness_[p];
+    }
+    for (int p = p0; p < p1; ++p) {
+      if (!s.pair_touch_[p]) {
+        forget(s.pairs_[p].history);
+        continue;
+      }
+      batch_member_pair<Law>(cx, s, p, s.pair_geometry_[p], s.pair_stiffness_[p] / sum, b);
+    }
+  }
+
   // The pair sums of block k's bodies, in pair index order: the incoming cross sides, then the block's
   // own groups (a cross group adds its stored side of body a). Pairs of plain spheres with a constant
   // restitution go through the batch, which is computed and added before any other group, so the
   // order of every sum stays the pair order.
   template <class Law>
-  static void block_pairs(const PairContext& cx, System& s, int k, SphereBatch& batch) {
+  static void block_pairs(const PairContext& cx, System& s, int k, Batches& batches) {
+    SphereBatch& batch = batches.spheres;
+    MemberBatch& members = batches.members;
     for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
       BodySums& sums = s.body_sums_[i] = BodySums{};
       for (int q = s.incoming_start_[i]; q < s.incoming_start_[i + 1]; ++q) {
@@ -374,10 +428,17 @@ struct System::Impl {
       const int p0 = s.group_start_[g], p1 = s.group_start_[g + 1];
       if (kBatchesSpheres<Law> && !s.group_cross_[g] && p1 - p0 == 1 && s.pairs_[p0].spheres &&
           !(s.coeffs_[s.pairs_[p0].coeff].restitution_velocity_scale > 0)) {
+        flush_members<Law>(cx, s, members);
         batch_sphere_pair<Law>(cx, s, p0, batch);
         continue;
       }
       flush_spheres<Law>(cx, s, batch);
+      if (kBatchesSpheres<Law> && !s.group_cross_[g] &&
+          !(s.coeffs_[s.pairs_[p0].coeff].restitution_velocity_scale > 0)) {
+        batch_member_group<Law>(cx, s, p0, p1, members);
+        continue;
+      }
+      flush_members<Law>(cx, s, members);
       if (!s.group_cross_[g]) {
         if (p1 - p0 == 1)
           lone_pair<Law, true>(cx, s, p0);
@@ -390,6 +451,7 @@ struct System::Impl {
         if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(p)]);
     }
     flush_spheres<Law>(cx, s, batch);
+    flush_members<Law>(cx, s, members);
   }
 
   // Gravity, force fields and the member-pair contributions of body i.
@@ -545,7 +607,7 @@ struct System::Impl {
     const SphereMotion motion = s.sphere_motion();
     parallel_region(s.settings_.threads, [&] {
       WallScratch scratch(nw);
-      SphereBatch batch{};
+      Batches batches{};
 #pragma omp for schedule(static)
       for (int c = 0; c < ncross; ++c) {
         const int g = s.cross_groups_[c];
@@ -556,7 +618,7 @@ struct System::Impl {
       for (int k = 0; k < nblocks; ++k) {
         const auto start =
             nblocks > 1 ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
-        block_pairs<Law>(cx, s, k, batch);
+        block_pairs<Law>(cx, s, k, batches);
         for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
           gather_body(s, i);
           if (nw > 0) wall_contacts<Law>(s, i, scratch);

@@ -1,6 +1,6 @@
-// The lane form of the sphere contact against its scalar form: the same bits for every contact, in any
-// lane of any batch, for every rolling and cohesion law. The engine's results for one and two threads
-// rest on it, since a pair falls into a different batch when the force blocks change.
+// The lane forms of the sphere and member contacts against their scalar forms: the same bits for every
+// contact, in any lane of any batch, for every rolling and cohesion law. The engine's results for one and two
+// threads rest on it, since a pair falls into a different batch when the force blocks change.
 #include <catch2/catch.hpp>
 #include <cstring>
 #include <random>
@@ -160,4 +160,122 @@ TEST_CASE("sphere contact lanes give the scalar law's bits", "[contact][lanes]")
     check_law<ElasticPlasticRolling, NoCohesion>(arm);
     check_law<ElasticPlasticRolling, LinearCohesion>(arm);
   }
+}
+
+namespace {
+
+// One random touching member pair of two clumps, in the scalar form's terms.
+struct MemberCase {
+  SphereOverlap g;
+  MemberPair pair;
+  ContactHistory history;
+  int coeff;
+};
+
+MemberCase random_member_case(std::mt19937_64& rng, const std::vector<PairCoefficients>& table) {
+  std::uniform_real_distribution<double> u(-1, 1), unit(0, 1);
+  MemberCase c;
+  const double ra = 3e-4 + 1e-3 * unit(rng), rb = 3e-4 + 1e-3 * unit(rng);
+  const Vec3 dir = Vec3(u(rng), u(rng), u(rng)).normalized();
+  const double depth = 0.05 * (ra + rb) * unit(rng);
+  const Vec3 member_b = 0.05 * Vec3(u(rng), u(rng), u(rng));
+  const Vec3 d = dir * (ra + rb - depth);
+  overlap_geometry(d, d.squaredNorm(), ra + rb, ra * rb / (ra + rb), c.g);
+  c.coeff = unit(rng) < 0.5 ? 0 : 1;
+  MemberPair& p = c.pair;
+  const int kind = static_cast<int>(6 * unit(rng));
+  p.member_b = member_b;
+  p.centre_a = member_b + d + 5e-3 * Vec3(u(rng), u(rng), u(rng));
+  p.centre_b = member_b + 5e-3 * Vec3(u(rng), u(rng), u(rng));
+  p.vel_a = 0.5 * Vec3(u(rng), u(rng), u(rng));
+  p.vel_b = 0.5 * Vec3(u(rng), u(rng), u(rng));
+  p.omega_a = kind == 1 ? Vec3::Zero() : Vec3(50 * Vec3(u(rng), u(rng), u(rng)));
+  p.omega_b = kind == 2 ? Vec3::Zero() : Vec3(50 * Vec3(u(rng), u(rng), u(rng)));
+  p.spin_a = p.omega_a.norm();
+  p.spin_b = p.omega_b.norm();
+  p.axis_a = p.spin_a > 0 ? Vec3(p.omega_a / p.spin_a) : Vec3::Zero();
+  p.axis_b = p.spin_b > 0 ? Vec3(p.omega_b / p.spin_b) : Vec3::Zero();
+  p.radius_b = rb;
+  p.mass_eff = 1e-5 * (0.5 + unit(rng)) * (kind == 3 ? 0.25 : 1.0);  // a stiffness share
+  p.coeffs = &table[c.coeff];
+  if (unit(rng) < 0.3) {
+    c.history = ContactHistory{};
+  } else {
+    c.history.shear = (unit(rng) < 0.5 ? 1e-7 : 1e-3) * Vec3(u(rng), u(rng), u(rng));
+    c.history.rolling_torque = (unit(rng) < 0.5 ? 1e-9 : 1e-4) * Vec3(u(rng), u(rng), u(rng));
+    c.history.impact_speed = unit(rng);
+  }
+  return c;
+}
+
+void put_member(MemberContactBatch& b, int l, const MemberCase& c) {
+  const MemberPair& p = c.pair;
+  b.coeff[l] = c.coeff;
+  b.nx[l] = c.g.normal.x(), b.ny[l] = c.g.normal.y(), b.nz[l] = c.g.normal.z();
+  b.overlap[l] = c.g.overlap, b.radius_eff[l] = c.g.radius_eff, b.sqrt_rd[l] = c.g.sqrt_rd;
+  b.mbx[l] = p.member_b.x(), b.mby[l] = p.member_b.y(), b.mbz[l] = p.member_b.z();
+  b.radius_b[l] = p.radius_b, b.mass_eff[l] = p.mass_eff;
+  b.cax[l] = p.centre_a.x(), b.cay[l] = p.centre_a.y(), b.caz[l] = p.centre_a.z();
+  b.cbx[l] = p.centre_b.x(), b.cby[l] = p.centre_b.y(), b.cbz[l] = p.centre_b.z();
+  b.vax[l] = p.vel_a.x(), b.vay[l] = p.vel_a.y(), b.vaz[l] = p.vel_a.z();
+  b.vbx[l] = p.vel_b.x(), b.vby[l] = p.vel_b.y(), b.vbz[l] = p.vel_b.z();
+  b.wax[l] = p.omega_a.x(), b.way[l] = p.omega_a.y(), b.waz[l] = p.omega_a.z();
+  b.wbx[l] = p.omega_b.x(), b.wby[l] = p.omega_b.y(), b.wbz[l] = p.omega_b.z();
+  b.axx[l] = p.axis_a.x(), b.axy[l] = p.axis_a.y(), b.axz[l] = p.axis_a.z();
+  b.bxx[l] = p.axis_b.x(), b.bxy[l] = p.axis_b.y(), b.bxz[l] = p.axis_b.z();
+  b.spin_a[l] = p.spin_a, b.spin_b[l] = p.spin_b;
+  const ContactHistory& h = c.history;
+  b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
+  b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
+  b.impact[l] = h.impact_speed;
+}
+
+template <class Rolling, class Cohesion>
+void check_member_law(RollingArm arm_mode) {
+  using Law = ContactLaw<HertzNormal, MindlinHistoryTangential, Rolling, Cohesion>;
+  const auto table = coefficient_table();
+  std::mt19937_64 rng(1219);
+  const double dt = 1e-6;
+  int contacts = 0, mismatches = 0;
+  for (int round = 0; round < 300; ++round) {
+    const int fill = 1 + round % MemberContactBatch::kLanes;
+    MemberContactBatch batch{};
+    std::vector<MemberCase> cases;
+    for (int l = 0; l < fill; ++l) {
+      cases.push_back(random_member_case(rng, table));
+      put_member(batch, l, cases.back());
+    }
+    batch.count = fill;
+    member_contact_lanes<Rolling, Cohesion>(batch, table.data(), dt, arm_mode == RollingArm::kAcrossSpin);
+    for (int l = 0; l < fill; ++l) {
+      MemberCase& c = cases[l];
+      ContactSide a, b;
+      member_sides<Law>(
+          c.pair, c.g, dt, arm_mode, c.history, [](double) { return 0.0; }, a, b);
+      ++contacts;
+      const bool same = same_bits(a.force, Vec3(batch.fx[l], batch.fy[l], batch.fz[l])) &&
+                        same_bits(a.torque, Vec3(batch.tax[l], batch.tay[l], batch.taz[l])) &&
+                        same_bits(a.rolling, Vec3(batch.rax[l], batch.ray[l], batch.raz[l])) &&
+                        same_bits(b.torque, Vec3(batch.tbx[l], batch.tby[l], batch.tbz[l])) &&
+                        same_bits(b.rolling, Vec3(batch.rbx[l], batch.rby[l], batch.rbz[l])) &&
+                        same_bits(c.history.shear, Vec3(batch.shx[l], batch.shy[l], batch.shz[l])) &&
+                        same_bits(c.history.rolling_torque, Vec3(batch.rtx[l], batch.rty[l], batch.rtz[l])) &&
+                        same_bits(c.history.impact_speed, batch.impact[l]);
+      mismatches += !same;
+    }
+  }
+  CHECK(mismatches == 0);
+  CHECK(contacts > 1000);
+}
+
+}  // namespace
+
+TEST_CASE("member contact lanes give the scalar law's bits", "[contact][lanes]") {
+  const auto arm = GENERATE(RollingArm::kAcrossSpin, RollingArm::kCentreOfMass);
+  check_member_law<NoRolling, NoCohesion>(arm);
+  check_member_law<NoRolling, LinearCohesion>(arm);
+  check_member_law<ConstantDirectionalTorqueRolling, NoCohesion>(arm);
+  check_member_law<ConstantDirectionalTorqueRolling, LinearCohesion>(arm);
+  check_member_law<ElasticPlasticRolling, NoCohesion>(arm);
+  check_member_law<ElasticPlasticRolling, LinearCohesion>(arm);
 }
