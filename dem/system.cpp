@@ -263,8 +263,23 @@ struct System::Impl {
   static constexpr bool kBatchesSpheres = std::is_same_v<typename Law::normal, HertzNormal>&&
       std::is_same_v<typename Law::tangential, MindlinHistoryTangential>;
 
+  // What pair p adds to its bodies: into their sums (Accumulate: a group inside one block) or into
+  // pair_side_ (a cross group, read back in pair order by each body's block).
+  template <bool Accumulate>
+  DEMCAL_ALWAYS_INLINE static void put_sides(System& s, int p, const PairSide& side_a,
+                                             const PairSide& side_b) {
+    if constexpr (Accumulate) {
+      const Pair& pr = s.pairs_[p];
+      add_side(s.body_sums_[pr.body_a], side_a);
+      add_side(s.body_sums_[pr.body_b], side_b);
+    } else {
+      s.pair_side_[2 * static_cast<size_t>(p)] = side_a;
+      s.pair_side_[2 * static_cast<size_t>(p) + 1] = side_b;
+    }
+  }
+
   // Computes the batch and adds each contact to its bodies' sums, in lane order (pair index order).
-  template <class Law>
+  template <class Law, bool Accumulate>
   static void flush_spheres(const PairContext& cx, System& s, SphereBatch& b) {
     if (b.count == 0) return;
     for (int l = 0; l < b.count; ++l) {
@@ -294,16 +309,16 @@ struct System::Impl {
       pr.history.rolling_torque = Vec3(b.rtx[l], b.rty[l], b.rtz[l]);
       pr.history.impact_speed = b.impact[l];
       const Vec3 force(b.fx[l], b.fy[l], b.fz[l]);
-      add_side(s.body_sums_[pr.body_a],
-               PairSide{force, Vec3(b.tax[l], b.tay[l], b.taz[l]), Vec3(b.rax[l], b.ray[l], b.raz[l])});
-      add_side(s.body_sums_[pr.body_b],
-               PairSide{-force, Vec3(b.tbx[l], b.tby[l], b.tbz[l]), Vec3(b.rbx[l], b.rby[l], b.rbz[l])});
+      put_sides<Accumulate>(
+          s, b.pair[l],
+          PairSide{force, Vec3(b.tax[l], b.tay[l], b.taz[l]), Vec3(b.rax[l], b.ray[l], b.raz[l])},
+          PairSide{-force, Vec3(b.tbx[l], b.tby[l], b.tbz[l]), Vec3(b.rbx[l], b.rby[l], b.rbz[l])});
     }
     b.count = 0;
   }
 
   // A listed pair of plain spheres inside one block: forgotten if apart, else put in the batch.
-  template <class Law>
+  template <class Law, bool Accumulate>
   DEMCAL_ALWAYS_INLINE static void batch_sphere_pair(const PairContext& cx, System& s, int p,
                                                      SphereBatch& b) {
     Pair& pr = s.pairs_[p];
@@ -319,11 +334,11 @@ struct System::Impl {
     b.dx[l] = d.x(), b.dy[l] = d.y(), b.dz[l] = d.z(), b.d2[l] = d2;
     b.count = l + touching;
     if (!touching & (pr.history.impact_speed >= 0)) pr.history = ContactHistory{};  // forget
-    if (b.count == SphereBatch::kLanes) flush_spheres<Law>(cx, s, b);
+    if (b.count == SphereBatch::kLanes) flush_spheres<Law, Accumulate>(cx, s, b);
   }
 
   // Computes the member batch and adds each contact to its bodies' sums, in lane order (pair order).
-  template <class Law>
+  template <class Law, bool Accumulate>
   static void flush_members(const PairContext& cx, System& s, MemberBatch& b) {
     if (b.count == 0) return;
     for (int l = 0; l < b.count; ++l) {
@@ -356,16 +371,16 @@ struct System::Impl {
       pr.history.rolling_torque = Vec3(b.rtx[l], b.rty[l], b.rtz[l]);
       pr.history.impact_speed = b.impact[l];
       const Vec3 force(b.fx[l], b.fy[l], b.fz[l]);
-      add_side(s.body_sums_[pr.body_a],
-               PairSide{force, Vec3(b.tax[l], b.tay[l], b.taz[l]), Vec3(b.rax[l], b.ray[l], b.raz[l])});
-      add_side(s.body_sums_[pr.body_b],
-               PairSide{-force, Vec3(b.tbx[l], b.tby[l], b.tbz[l]), Vec3(b.rbx[l], b.rby[l], b.rbz[l])});
+      put_sides<Accumulate>(
+          s, b.pair[l],
+          PairSide{force, Vec3(b.tax[l], b.tay[l], b.taz[l]), Vec3(b.rax[l], b.ray[l], b.raz[l])},
+          PairSide{-force, Vec3(b.tbx[l], b.tby[l], b.tbz[l]), Vec3(b.rbx[l], b.rby[l], b.rbz[l])});
     }
     b.count = 0;
   }
 
   // Touching member pair p with overlap g and its stiffness share into the member batch.
-  template <class Law>
+  template <class Law, bool Accumulate>
   DEMCAL_ALWAYS_INLINE static void batch_member_pair(const PairContext& cx, System& s, int p,
                                                      const PairGeometry& g, double share, MemberBatch& b) {
     const int l = b.count++;
@@ -373,19 +388,19 @@ struct System::Impl {
     b.nx[l] = g.normal.x(), b.ny[l] = g.normal.y(), b.nz[l] = g.normal.z();
     b.overlap[l] = g.overlap, b.radius_eff[l] = g.radius_eff, b.sqrt_rd[l] = g.sqrt_rd;
     b.mass_eff[l] = s.pairs_[p].mass_eff * share;
-    if (b.count == MemberBatch::kLanes) flush_members<Law>(cx, s, b);
+    if (b.count == MemberBatch::kLanes) flush_members<Law, Accumulate>(cx, s, b);
   }
 
   // pair_group for a group inside one block whose contacts go through the member batch: the
   // geometry (and, for several pairs, the stiffness shares) first, then the touching pairs in order.
-  template <class Law>
+  template <class Law, bool Accumulate>
   static void batch_member_group(const PairContext& cx, System& s, int p0, int p1, MemberBatch& b) {
     if (p1 - p0 == 1) {
       PairGeometry g;
       const bool touching = pair_geometry(s, s.pairs_[p0], g);
       s.pair_touch_[p0] = touching;
       if (touching)
-        batch_member_pair<Law>(cx, s, p0, g, 1.0, b);
+        batch_member_pair<Law, Accumulate>(cx, s, p0, g, 1.0, b);
       else
         forget(s.pairs_[p0].history);
       return;
@@ -405,7 +420,7 @@ struct System::Impl {
         forget(s.pairs_[p].history);
         continue;
       }
-      batch_member_pair<Law>(cx, s, p, s.pair_geometry_[p], s.pair_stiffness_[p] / sum, b);
+      batch_member_pair<Law, Accumulate>(cx, s, p, s.pair_geometry_[p], s.pair_stiffness_[p] / sum, b);
     }
   }
 
@@ -428,17 +443,17 @@ struct System::Impl {
       const int p0 = s.group_start_[g], p1 = s.group_start_[g + 1];
       if (kBatchesSpheres<Law> && !s.group_cross_[g] && p1 - p0 == 1 && s.pairs_[p0].spheres &&
           !(s.coeffs_[s.pairs_[p0].coeff].restitution_velocity_scale > 0)) {
-        flush_members<Law>(cx, s, members);
-        batch_sphere_pair<Law>(cx, s, p0, batch);
+        flush_members<Law, true>(cx, s, members);
+        batch_sphere_pair<Law, true>(cx, s, p0, batch);
         continue;
       }
-      flush_spheres<Law>(cx, s, batch);
+      flush_spheres<Law, true>(cx, s, batch);
       if (kBatchesSpheres<Law> && !s.group_cross_[g] &&
           !(s.coeffs_[s.pairs_[p0].coeff].restitution_velocity_scale > 0)) {
-        batch_member_group<Law>(cx, s, p0, p1, members);
+        batch_member_group<Law, true>(cx, s, p0, p1, members);
         continue;
       }
-      flush_members<Law>(cx, s, members);
+      flush_members<Law, true>(cx, s, members);
       if (!s.group_cross_[g]) {
         if (p1 - p0 == 1)
           lone_pair<Law, true>(cx, s, p0);
@@ -450,8 +465,8 @@ struct System::Impl {
       for (int p = p0; p < p1; ++p)
         if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(p)]);
     }
-    flush_spheres<Law>(cx, s, batch);
-    flush_members<Law>(cx, s, members);
+    flush_spheres<Law, true>(cx, s, batch);
+    flush_members<Law, true>(cx, s, members);
   }
 
   // Gravity, force fields and the member-pair contributions of body i.
@@ -608,11 +623,25 @@ struct System::Impl {
     parallel_region(s.settings_.threads, [&] {
       WallScratch scratch(nw);
       Batches batches{};
-#pragma omp for schedule(static)
+      // The cross groups through the same lanes as the groups inside the blocks, so that a pair gives
+      // the same bits whichever it is (the lanes and the scalar path agree only as far as Eigen's
+      // operation order is fixed, which it is in the default build, not in every build).
+#pragma omp for schedule(static) nowait
       for (int c = 0; c < ncross; ++c) {
         const int g = s.cross_groups_[c];
-        pair_group<Law, false>(cx, s, s.group_start_[g], s.group_start_[g + 1]);
+        const int p0 = s.group_start_[g], p1 = s.group_start_[g + 1];
+        if (kBatchesSpheres<Law> && !(s.coeffs_[s.pairs_[p0].coeff].restitution_velocity_scale > 0)) {
+          if (p1 - p0 == 1 && s.pairs_[p0].spheres)
+            batch_sphere_pair<Law, false>(cx, s, p0, batches.spheres);
+          else
+            batch_member_group<Law, false>(cx, s, p0, p1, batches.members);
+          continue;
+        }
+        pair_group<Law, false>(cx, s, p0, p1);
       }
+      flush_spheres<Law, false>(cx, s, batches.spheres);
+      flush_members<Law, false>(cx, s, batches.members);
+#pragma omp barrier
       double moved = 0;
 #pragma omp for schedule(static) nowait
       for (int k = 0; k < nblocks; ++k) {
