@@ -209,6 +209,22 @@ struct System::Impl {
     }
   }
 
+  // The geometry of the pairs [p0, p1) of one body pair (pair_geometry_, pair_touch_) and the normal
+  // stiffness of each touching one (pair_stiffness_); returns the group's summed stiffness.
+  static double group_geometry(System& s, int p0, int p1) {
+    double sum = 0;
+    for (int p = p0; p < p1; ++p) {
+      PairGeometry& g = s.pair_geometry_[p];
+      const Pair& pr = s.pairs_[p];
+      const bool touching = pair_geometry(s, pr, g);
+      s.pair_touch_[p] = touching;
+      if (!touching) continue;
+      s.pair_stiffness_[p] = 2.0 * s.coeffs_[pr.coeff].youngs_eff * g.sqrt_rd;  // hertz_normal_stiffness
+      sum += s.pair_stiffness_[p];
+    }
+    return sum;
+  }
+
   // The pairs [p0, p1) between one pair of bodies. A lone pair takes the whole body-pair mass; several
   // simultaneous contacts between two rigid bodies each damp with their stiffness share of it, so that
   // together they damp like one contact of the summed stiffness.
@@ -229,17 +245,7 @@ struct System::Impl {
       lone_pair<Law, Accumulate>(cx, s, p0);
       return;
     }
-    double sum = 0;
-    for (int p = p0; p < p1; ++p) {
-      PairGeometry& g = s.pair_geometry_[p];
-      const Pair& pr = s.pairs_[p];
-      const bool touching = pair_geometry(s, pr, g);
-      s.pair_touch_[p] = touching;
-      if (!touching) continue;
-      const PairCoefficients& c = s.coeffs_[pr.coeff];
-      s.pair_stiffness_[p] = 2.0 * c.youngs_eff * g.sqrt_rd;  // hertz_normal_stiffness
-      sum += s.pair_stiffness_[p];
-    }
+    const double sum = group_geometry(s, p0, p1);
     for (int p = p0; p < p1; ++p) {
       if (!s.pair_touch_[p]) {
         forget(s.pairs_[p].history);
@@ -278,31 +284,26 @@ struct System::Impl {
     }
   }
 
-  // Computes the batch and adds each contact to its bodies' sums, in lane order (pair index order).
-  template <class Law, bool Accumulate>
-  static void flush_spheres(const PairContext& cx, System& s, SphereBatch& b) {
-    if (b.count == 0) return;
-    for (int l = 0; l < b.count; ++l) {
-      const Pair& pr = s.pairs_[b.pair[l]];
-      const int ba = pr.body_a, bb = pr.body_b;
-      const Vec3 dv = s.vel_[ba] - s.vel_[bb];
-      const Vec3 &wa = s.omega_[ba], &wb = s.omega_[bb], &xa = s.omega_axis_[ba], &xb = s.omega_axis_[bb];
-      b.coeff[l] = pr.coeff;
-      b.radius_sum[l] = pr.radius_sum, b.radius_eff[l] = pr.radius_eff, b.radius_b[l] = s.m_radius_[pr.b];
-      b.mass_eff[l] = pr.mass_eff;
-      b.dvx[l] = dv.x(), b.dvy[l] = dv.y(), b.dvz[l] = dv.z();
-      b.wax[l] = wa.x(), b.way[l] = wa.y(), b.waz[l] = wa.z();
-      b.wbx[l] = wb.x(), b.wby[l] = wb.y(), b.wbz[l] = wb.z();
-      b.axx[l] = xa.x(), b.axy[l] = xa.y(), b.axz[l] = xa.z();
-      b.bxx[l] = xb.x(), b.bxy[l] = xb.y(), b.bxz[l] = xb.z();
-      b.spin_a[l] = s.omega_norm_[ba], b.spin_b[l] = s.omega_norm_[bb];
-      const ContactHistory& h = pr.history;
-      b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
-      b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
-      b.impact[l] = h.impact_speed;
-    }
-    sphere_contact_lanes<typename Law::rolling, typename Law::cohesion>(
-        b, s.coeffs_.data(), cx.dt, cx.arm_mode == RollingArm::kAcrossSpin);
+  // Lane l's spins and history, which both batch kinds read alike.
+  template <class Batch>
+  DEMCAL_ALWAYS_INLINE static void stage_spins_and_history(const System& s, const Pair& pr, Batch& b, int l) {
+    const int ba = pr.body_a, bb = pr.body_b;
+    const Vec3 &wa = s.omega_[ba], &wb = s.omega_[bb], &xa = s.omega_axis_[ba], &xb = s.omega_axis_[bb];
+    b.coeff[l] = pr.coeff;
+    b.wax[l] = wa.x(), b.way[l] = wa.y(), b.waz[l] = wa.z();
+    b.wbx[l] = wb.x(), b.wby[l] = wb.y(), b.wbz[l] = wb.z();
+    b.axx[l] = xa.x(), b.axy[l] = xa.y(), b.axz[l] = xa.z();
+    b.bxx[l] = xb.x(), b.bxy[l] = xb.y(), b.bxz[l] = xb.z();
+    b.spin_a[l] = s.omega_norm_[ba], b.spin_b[l] = s.omega_norm_[bb];
+    const ContactHistory& h = pr.history;
+    b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
+    b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
+    b.impact[l] = h.impact_speed;
+  }
+
+  // The computed lanes back into the pairs' histories and their sides, in lane order (pair order).
+  template <bool Accumulate, class Batch>
+  static void unstage(System& s, Batch& b) {
     for (int l = 0; l < b.count; ++l) {
       Pair& pr = s.pairs_[b.pair[l]];
       pr.history.shear = Vec3(b.shx[l], b.shy[l], b.shz[l]);
@@ -315,6 +316,23 @@ struct System::Impl {
           PairSide{-force, Vec3(b.tbx[l], b.tby[l], b.tbz[l]), Vec3(b.rbx[l], b.rby[l], b.rbz[l])});
     }
     b.count = 0;
+  }
+
+  // Computes the batch and adds each contact to its bodies' sums, in lane order (pair index order).
+  template <class Law, bool Accumulate>
+  static void flush_spheres(const PairContext& cx, System& s, SphereBatch& b) {
+    if (b.count == 0) return;
+    for (int l = 0; l < b.count; ++l) {
+      const Pair& pr = s.pairs_[b.pair[l]];
+      const Vec3 dv = s.vel_[pr.body_a] - s.vel_[pr.body_b];
+      b.radius_sum[l] = pr.radius_sum, b.radius_eff[l] = pr.radius_eff, b.radius_b[l] = s.m_radius_[pr.b];
+      b.mass_eff[l] = pr.mass_eff;
+      b.dvx[l] = dv.x(), b.dvy[l] = dv.y(), b.dvz[l] = dv.z();
+      stage_spins_and_history(s, pr, b, l);
+    }
+    sphere_contact_lanes<typename Law::rolling, typename Law::cohesion>(
+        b, s.coeffs_.data(), cx.dt, cx.arm_mode == RollingArm::kAcrossSpin);
+    unstage<Accumulate>(s, b);
   }
 
   // A listed pair of plain spheres inside one block: forgotten if apart, else put in the batch.
@@ -344,39 +362,17 @@ struct System::Impl {
     for (int l = 0; l < b.count; ++l) {
       const Pair& pr = s.pairs_[b.pair[l]];
       const int ba = pr.body_a, bb = pr.body_b;
-      const Vec3 &mb = s.m_pos_[pr.b], &ca = s.pos_[ba], &cb = s.pos_[bb];
-      const Vec3 &va = s.vel_[ba], &vb = s.vel_[bb], &wa = s.omega_[ba], &wb = s.omega_[bb];
-      const Vec3 &xa = s.omega_axis_[ba], &xb = s.omega_axis_[bb];
-      b.coeff[l] = pr.coeff;
+      const Vec3 &mb = s.m_pos_[pr.b], &ca = s.pos_[ba], &cb = s.pos_[bb], &va = s.vel_[ba], &vb = s.vel_[bb];
       b.mbx[l] = mb.x(), b.mby[l] = mb.y(), b.mbz[l] = mb.z(), b.radius_b[l] = s.m_radius_[pr.b];
       b.cax[l] = ca.x(), b.cay[l] = ca.y(), b.caz[l] = ca.z(), b.cbx[l] = cb.x(), b.cby[l] = cb.y(),
       b.cbz[l] = cb.z();
       b.vax[l] = va.x(), b.vay[l] = va.y(), b.vaz[l] = va.z(), b.vbx[l] = vb.x(), b.vby[l] = vb.y(),
       b.vbz[l] = vb.z();
-      b.wax[l] = wa.x(), b.way[l] = wa.y(), b.waz[l] = wa.z(), b.wbx[l] = wb.x(), b.wby[l] = wb.y(),
-      b.wbz[l] = wb.z();
-      b.axx[l] = xa.x(), b.axy[l] = xa.y(), b.axz[l] = xa.z(), b.bxx[l] = xb.x(), b.bxy[l] = xb.y(),
-      b.bxz[l] = xb.z();
-      b.spin_a[l] = s.omega_norm_[ba], b.spin_b[l] = s.omega_norm_[bb];
-      const ContactHistory& h = pr.history;
-      b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
-      b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
-      b.impact[l] = h.impact_speed;
+      stage_spins_and_history(s, pr, b, l);
     }
     member_contact_lanes<typename Law::rolling, typename Law::cohesion>(
         b, s.coeffs_.data(), cx.dt, cx.arm_mode == RollingArm::kAcrossSpin);
-    for (int l = 0; l < b.count; ++l) {
-      Pair& pr = s.pairs_[b.pair[l]];
-      pr.history.shear = Vec3(b.shx[l], b.shy[l], b.shz[l]);
-      pr.history.rolling_torque = Vec3(b.rtx[l], b.rty[l], b.rtz[l]);
-      pr.history.impact_speed = b.impact[l];
-      const Vec3 force(b.fx[l], b.fy[l], b.fz[l]);
-      put_sides<Accumulate>(
-          s, b.pair[l],
-          PairSide{force, Vec3(b.tax[l], b.tay[l], b.taz[l]), Vec3(b.rax[l], b.ray[l], b.raz[l])},
-          PairSide{-force, Vec3(b.tbx[l], b.tby[l], b.tbz[l]), Vec3(b.rbx[l], b.rby[l], b.rbz[l])});
-    }
-    b.count = 0;
+    unstage<Accumulate>(s, b);
   }
 
   // Touching member pair p with overlap g and its stiffness share into the member batch.
@@ -405,16 +401,7 @@ struct System::Impl {
         forget(s.pairs_[p0].history);
       return;
     }
-    double sum = 0;
-    for (int p = p0; p < p1; ++p) {
-      PairGeometry& g = s.pair_geometry_[p];
-      const Pair& pr = s.pairs_[p];
-      const bool touching = pair_geometry(s, pr, g);
-      s.pair_touch_[p] = touching;
-      if (!touching) continue;
-      s.pair_stiffness_[p] = 2.0 * s.coeffs_[pr.coeff].youngs_eff * g.sqrt_rd;  // hertz_normal_stiffness
-      sum += s.pair_stiffness_[p];
-    }
+    const double sum = group_geometry(s, p0, p1);
     for (int p = p0; p < p1; ++p) {
       if (!s.pair_touch_[p]) {
         forget(s.pairs_[p].history);

@@ -88,6 +88,20 @@ bool same_bits(const Vec3& a, const Vec3& b) {
   return same_bits(a.x(), b.x()) && same_bits(a.y(), b.y()) && same_bits(a.z(), b.z());
 }
 
+// Whether lane l of a computed batch holds what the scalar form gave (sides a and b, history h).
+template <class Batch>
+bool lane_matches(const ContactSide& a, const ContactSide& b, const ContactHistory& h, const Batch& batch,
+                  int l) {
+  return same_bits(a.force, Vec3(batch.fx[l], batch.fy[l], batch.fz[l])) &&
+         same_bits(a.torque, Vec3(batch.tax[l], batch.tay[l], batch.taz[l])) &&
+         same_bits(a.rolling, Vec3(batch.rax[l], batch.ray[l], batch.raz[l])) &&
+         same_bits(b.torque, Vec3(batch.tbx[l], batch.tby[l], batch.tbz[l])) &&
+         same_bits(b.rolling, Vec3(batch.rbx[l], batch.rby[l], batch.rbz[l])) &&
+         same_bits(h.shear, Vec3(batch.shx[l], batch.shy[l], batch.shz[l])) &&
+         same_bits(h.rolling_torque, Vec3(batch.rtx[l], batch.rty[l], batch.rtz[l])) &&
+         same_bits(h.impact_speed, batch.impact[l]);
+}
+
 void put(SphereContactBatch& b, int l, const Case& c) {
   const SpherePair& p = c.pair;
   b.coeff[l] = c.coeff;
@@ -137,14 +151,7 @@ void check_law(RollingArm arm_mode) {
           c.pair, g, dt, arm_mode, c.history, [](double) { return 0.0; }, a, b);
       sliding += c.history.shear.norm() < shear_before;
       ++contacts;
-      const bool same = same_bits(a.force, Vec3(batch.fx[l], batch.fy[l], batch.fz[l])) &&
-                        same_bits(a.torque, Vec3(batch.tax[l], batch.tay[l], batch.taz[l])) &&
-                        same_bits(a.rolling, Vec3(batch.rax[l], batch.ray[l], batch.raz[l])) &&
-                        same_bits(b.torque, Vec3(batch.tbx[l], batch.tby[l], batch.tbz[l])) &&
-                        same_bits(b.rolling, Vec3(batch.rbx[l], batch.rby[l], batch.rbz[l])) &&
-                        same_bits(c.history.shear, Vec3(batch.shx[l], batch.shy[l], batch.shz[l])) &&
-                        same_bits(c.history.rolling_torque, Vec3(batch.rtx[l], batch.rty[l], batch.rtz[l])) &&
-                        same_bits(c.history.impact_speed, batch.impact[l]);
+      const bool same = lane_matches(a, b, c.history, batch, l);
       mismatches += !same;
     }
   }
@@ -262,14 +269,7 @@ void check_member_law(RollingArm arm_mode) {
       member_sides<Law>(
           c.pair, c.g, dt, arm_mode, c.history, [](double) { return 0.0; }, a, b);
       ++contacts;
-      const bool same = same_bits(a.force, Vec3(batch.fx[l], batch.fy[l], batch.fz[l])) &&
-                        same_bits(a.torque, Vec3(batch.tax[l], batch.tay[l], batch.taz[l])) &&
-                        same_bits(a.rolling, Vec3(batch.rax[l], batch.ray[l], batch.raz[l])) &&
-                        same_bits(b.torque, Vec3(batch.tbx[l], batch.tby[l], batch.tbz[l])) &&
-                        same_bits(b.rolling, Vec3(batch.rbx[l], batch.rby[l], batch.rbz[l])) &&
-                        same_bits(c.history.shear, Vec3(batch.shx[l], batch.shy[l], batch.shz[l])) &&
-                        same_bits(c.history.rolling_torque, Vec3(batch.rtx[l], batch.rty[l], batch.rtz[l])) &&
-                        same_bits(c.history.impact_speed, batch.impact[l]);
+      const bool same = lane_matches(a, b, c.history, batch, l);
       mismatches += !same;
     }
   }
