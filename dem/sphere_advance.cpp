@@ -19,20 +19,16 @@ double advance_sphere(const SphereMotion& m, int i, double kick_h, double h) {
   const double inv_i = m.inv_inertia[i].x();
   m.vel[i] += m.force[i] * (kick_h / m.mass[i]);
   m.angmom[i] += m.torque[i] * kick_h;
-  // Rolling resistance may stop a rotation but never reverse it within the step: of the impulse that
-  // changes omega by dw, all of it, unless it would reverse the spin, then just enough to stop it.
+  // Rolling resistance may stop a rotation but never reverse it within the step.
   const Vec3 tr = m.rolling_torque[i];
   if (tr.squaredNorm() != 0) {
     const Vec3 w = m.angmom[i] * inv_i;
-    if (w.squaredNorm() != 0) {
-      const Vec3 dw = tr * (kick_h * inv_i);
-      const double wn = w.norm();
-      const double along = -dw.dot(w) / wn;  // reduction of |omega| along its direction
-      m.angmom[i] += tr * (kick_h * (along > wn ? wn / along : 1.0));
-    }
+    if (w.squaredNorm() != 0) m.angmom[i] += tr * (kick_h * rolling_stop_scale(w, tr * (kick_h * inv_i)));
   }
   m.pos[i] += m.vel[i] * h;
-  const Vec3 half = m.angmom[i] * (0.5 * h * inv_i);  // first-order quaternion
+  // A sphere's orientation is only output, so it turns by the normalised first-order quaternion of
+  // omega h (exact to second order in the angle) instead of an exact sin/cos rotation.
+  const Vec3 half = m.angmom[i] * (0.5 * h * inv_i);
   m.quat[i] = (Quat(1.0, half.x(), half.y(), half.z()) * m.quat[i]).normalized();
   const Vec3 omega = m.angmom[i] * inv_i;
   m.omega[i] = omega;

@@ -22,8 +22,17 @@ struct SphereMotion {
   const Vec3* member_pos_at_build;
 };
 
+// The share of a rolling-resistance impulse that changes the angular velocity w (not zero) by dw which
+// the kick applies: all of it, unless it would reverse the spin within the step, then just enough to
+// stop it along w.
+DEMCAL_ALWAYS_INLINE inline double rolling_stop_scale(const Vec3& w, const Vec3& dw) {
+  const double wn = w.norm();
+  const double along = -dw.dot(w) / wn;  // reduction of |omega| along its direction
+  return along > wn ? wn / along : 1.0;
+}
+
 // Sphere i by kick_h (the merged kicks) and h (the drift); returns its member's squared displacement
-// since the last list build.
+// since the last list build. The scalar form of advance_spheres, which the tests hold the lanes to.
 double advance_sphere(const SphereMotion& m, int i, double kick_h, double h);
 
 // Spheres [i0, i1), the same updates; returns the largest squared member displacement among them.

@@ -124,6 +124,15 @@ DEMCAL_ALWAYS_INLINE inline void add_spring_moment(V3& torque_a, V3& torque_b, c
   }
 }
 
+// Lane l's angular velocities and spin axes, which both batch kinds hold alike.
+template <class Batch>
+DEMCAL_ALWAYS_INLINE inline void load_spins(const Batch& b, int l, LawInput& in) {
+  in.omega_a = {b.wax[l], b.way[l], b.waz[l]};
+  in.omega_b = {b.wbx[l], b.wby[l], b.wbz[l]};
+  in.axis_a = {b.axx[l], b.axy[l], b.axz[l]};
+  in.axis_b = {b.bxx[l], b.bxy[l], b.bxz[l]};
+}
+
 template <class Batch>
 DEMCAL_ALWAYS_INLINE inline LawHistory history(const Batch& b, int l) {
   return {{b.shx[l], b.shy[l], b.shz[l]}, {b.rtx[l], b.rty[l], b.rtz[l]}, b.impact[l]};
@@ -164,10 +173,7 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void sphere_contact
     // Lever arms along the normal and the relative velocity of the contact point (sphere_sides).
     const double ra_contact = b.radius_sum[l] - b.radius_b[l] - 0.5 * overlap;
     const double rb_contact = b.radius_b[l] - 0.5 * overlap;
-    in.omega_a = {b.wax[l], b.way[l], b.waz[l]};
-    in.omega_b = {b.wbx[l], b.wby[l], b.wbz[l]};
-    in.axis_a = {b.axx[l], b.axy[l], b.axz[l]};
-    in.axis_b = {b.bxx[l], b.bxy[l], b.bxz[l]};
+    load_spins(b, l, in);
     in.relative_velocity =
         V3{b.dvx[l], b.dvy[l], b.dvz[l]} - cross(ra_contact * in.omega_a + rb_contact * in.omega_b, n);
     const double ca = dot(in.axis_a, n), cb = dot(in.axis_b, n);
@@ -206,10 +212,7 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void member_contact
     const V3 point = V3{b.mbx[l], b.mby[l], b.mbz[l]} + n * rb_contact;
     const V3 arm_a = point - V3{b.cax[l], b.cay[l], b.caz[l]};
     const V3 arm_b = point - V3{b.cbx[l], b.cby[l], b.cbz[l]};
-    in.omega_a = {b.wax[l], b.way[l], b.waz[l]};
-    in.omega_b = {b.wbx[l], b.wby[l], b.wbz[l]};
-    in.axis_a = {b.axx[l], b.axy[l], b.axz[l]};
-    in.axis_b = {b.bxx[l], b.bxy[l], b.bxz[l]};
+    load_spins(b, l, in);
     in.relative_velocity = (V3{b.vax[l], b.vay[l], b.vaz[l]} + cross(in.omega_a, arm_a)) -
                            (V3{b.vbx[l], b.vby[l], b.vbz[l]} + cross(in.omega_b, arm_b));
     in.arm_a = arm(arm_a, in.axis_a, b.spin_a[l], arm_across_spin);

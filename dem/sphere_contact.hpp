@@ -38,6 +38,38 @@ DEMCAL_ALWAYS_INLINE inline void overlap_geometry(const Vec3& d, double d2, doub
   g.sqrt_rd = std::sqrt(g.radius_eff * g.overlap);
 }
 
+// What a contact between two bodies (SpherePair or MemberPair p, overlap g) gives the law besides its
+// relative velocity and lever arms, which depend on the bodies' shapes.
+template <class BodyPair>
+DEMCAL_ALWAYS_INLINE inline ContactInput body_pair_input(const BodyPair& p, const SphereOverlap& g,
+                                                         double dt) {
+  ContactInput in;
+  in.overlap = g.overlap;
+  in.sqrt_rd = g.sqrt_rd;
+  in.normal = g.normal;
+  in.omega_a = p.omega_a;
+  in.omega_b = p.omega_b;
+  in.axis_a = p.axis_a;
+  in.axis_b = p.axis_b;
+  in.radius_eff = g.radius_eff;
+  in.mass_eff = p.mass_eff;
+  in.sqrt_rd_mass = std::sqrt(g.sqrt_rd * in.mass_eff);
+  in.dt = dt;
+  in.coeffs = p.coeffs;
+  in.b_is_wall = false;
+  return in;
+}
+
+// The rolling spring's moment (elastic-plastic law only) turns a one way and b the other.
+template <class Law>
+DEMCAL_ALWAYS_INLINE inline void add_spring_moment(const ContactOutput& out, ContactSide& side_a,
+                                                   ContactSide& side_b) {
+  if constexpr (Law::has_elastic_rolling) {
+    side_a.torque += out.elastic_rolling_torque_a;
+    side_b.torque -= out.elastic_rolling_torque_a;
+  }
+}
+
 // What one touching pair of plain spheres needs besides its geometry.
 struct SpherePair {
   Vec3 velocity_difference;  // v_a - v_b
@@ -58,34 +90,18 @@ DEMCAL_ALWAYS_INLINE inline void sphere_sides(const SpherePair& sp, const Sphere
                                               ContactSide& side_b) {
   const double ra_contact = sp.radius_sum - sp.radius_b - 0.5 * g.overlap;
   const double rb_contact = sp.radius_b - 0.5 * g.overlap;
-  ContactInput in;
-  in.overlap = g.overlap;
-  in.sqrt_rd = g.sqrt_rd;
-  in.normal = g.normal;
-  in.omega_a = sp.omega_a;
-  in.omega_b = sp.omega_b;
-  in.axis_a = sp.axis_a;
-  in.axis_b = sp.axis_b;
+  ContactInput in = body_pair_input(sp, g, dt);
   in.relative_velocity =
       sp.velocity_difference - (ra_contact * sp.omega_a + rb_contact * sp.omega_b).cross(g.normal);
   in.arm_a = sphere_arm(ra_contact, g.normal, in.axis_a, sp.spin_a, arm_mode);
   in.arm_b = sphere_arm(rb_contact, g.normal, in.axis_b, sp.spin_b, arm_mode);
-  in.radius_eff = g.radius_eff;
-  in.mass_eff = sp.mass_eff;
-  in.sqrt_rd_mass = std::sqrt(g.sqrt_rd * in.mass_eff);
-  in.dt = dt;
-  in.coeffs = sp.coeffs;
-  in.b_is_wall = false;
   ContactOutput out;
   Law::compute(in, history, out, damping_of);
   // arm_a x F = -ra' n x F and arm_b x (-F) = -rb' n x F: only the tangential force turns them.
   const Vec3 turn = g.normal.cross(out.force_on_a);
   side_a = ContactSide{out.force_on_a, -ra_contact * turn, out.rolling_torque_a};
   side_b = ContactSide{-out.force_on_a, -rb_contact * turn, out.rolling_torque_b};
-  if constexpr (Law::has_elastic_rolling) {
-    side_a.torque += out.elastic_rolling_torque_a;
-    side_b.torque -= out.elastic_rolling_torque_a;
-  }
+  add_spring_moment<Law>(out, side_a, side_b);
 }
 
 // Rolling lever arm for contact offset r of a body spinning at |omega| = w about unit `axis`.
@@ -112,14 +128,7 @@ DEMCAL_ALWAYS_INLINE inline void member_sides(const MemberPair& mp, const Sphere
                                               DampingOf damping_of, ContactSide& side_a,
                                               ContactSide& side_b) {
   const double rb_contact = mp.radius_b - 0.5 * g.overlap;
-  ContactInput in;
-  in.overlap = g.overlap;
-  in.sqrt_rd = g.sqrt_rd;
-  in.normal = g.normal;
-  in.omega_a = mp.omega_a;
-  in.omega_b = mp.omega_b;
-  in.axis_a = mp.axis_a;
-  in.axis_b = mp.axis_b;
+  ContactInput in = body_pair_input(mp, g, dt);
   // Lever arms from each body's centre of mass to the contact point, halfway through the overlap.
   const Vec3 point = mp.member_b + g.normal * rb_contact;
   const Vec3 arm_a = point - mp.centre_a;
@@ -127,21 +136,12 @@ DEMCAL_ALWAYS_INLINE inline void member_sides(const MemberPair& mp, const Sphere
   in.relative_velocity = (mp.vel_a + mp.omega_a.cross(arm_a)) - (mp.vel_b + mp.omega_b.cross(arm_b));
   in.arm_a = arm(arm_a, in.axis_a, mp.spin_a, arm_mode);
   in.arm_b = arm(arm_b, in.axis_b, mp.spin_b, arm_mode);
-  in.radius_eff = g.radius_eff;
-  in.mass_eff = mp.mass_eff;
-  in.sqrt_rd_mass = std::sqrt(g.sqrt_rd * in.mass_eff);
-  in.dt = dt;
-  in.coeffs = mp.coeffs;
-  in.b_is_wall = false;
   ContactOutput out;
   Law::compute(in, history, out, damping_of);
   const Vec3 fb = -out.force_on_a;
   side_a = ContactSide{out.force_on_a, arm_a.cross(out.force_on_a), out.rolling_torque_a};
   side_b = ContactSide{fb, arm_b.cross(fb), out.rolling_torque_b};
-  if constexpr (Law::has_elastic_rolling) {
-    side_a.torque += out.elastic_rolling_torque_a;
-    side_b.torque -= out.elastic_rolling_torque_a;
-  }
+  add_spring_moment<Law>(out, side_a, side_b);
 }
 
 // --- Lane form -------------------------------------------------------------------------------------

@@ -107,15 +107,6 @@ void symmetric_top_rotation(Quat& q, const Vec3& angmom_world, const Vec3& inv_i
   q.normalize();
 }
 
-// The share of a rolling-resistance impulse that changes the angular velocity w (not zero) by dw which
-// the kick applies: all of it, unless it would reverse the spin within the step, then just enough to
-// stop it along w.
-DEMCAL_ALWAYS_INLINE inline double rolling_stop_scale(const Vec3& w, const Vec3& dw) {
-  const double wn = w.norm();
-  const double along = -dw.dot(w) / wn;  // reduction of |omega| along its direction
-  return along > wn ? wn / along : 1.0;
-}
-
 // I^-1 v in the world frame for a body with rotation matrix r and inverse principal inertia `inv_inertia`.
 DEMCAL_ALWAYS_INLINE inline Vec3 world_inverse_inertia_times(const Mat3& r, const Vec3& inv_inertia,
                                                              const Vec3& v) {
@@ -263,11 +254,14 @@ struct System::Impl {
     SphereBatch spheres;
     MemberBatch members;
   };
-  // Whether the pairs of plain spheres go through the batch kernel, which is written for this normal
-  // and tangential law.
+  // Whether the group starting at pair p0 goes through the lanes: they are written for this normal and
+  // tangential law with a constant restitution (e(v) needs the damping map, which they do not hold).
   template <class Law>
-  static constexpr bool kBatchesSpheres = std::is_same_v<typename Law::normal, HertzNormal>&&
-      std::is_same_v<typename Law::tangential, MindlinHistoryTangential>;
+  DEMCAL_ALWAYS_INLINE static bool in_lanes(const System& s, int p0) {
+    constexpr bool kLaneLaw = std::is_same_v<typename Law::normal, HertzNormal> &&
+                              std::is_same_v<typename Law::tangential, MindlinHistoryTangential>;
+    return kLaneLaw && !(s.coeffs_[s.pairs_[p0].coeff].restitution_velocity_scale > 0);
+  }
 
   // What pair p adds to its bodies: into their sums (Accumulate: a group inside one block) or into
   // pair_side_ (a cross group, read back in pair order by each body's block).
@@ -412,8 +406,8 @@ struct System::Impl {
   }
 
   // The pair sums of block k's bodies, in pair index order: the incoming cross sides, then the block's
-  // own groups (a cross group adds its stored side of body a). Pairs of plain spheres with a constant
-  // restitution go through the batch, which is computed and added before any other group, so the
+  // own groups (a cross group adds its stored side of body a). Groups in_lanes go through the sphere
+  // or the member batch; a batch is computed and added before a contact goes anywhere else, so the
   // order of every sum stays the pair order.
   template <class Law>
   static void block_pairs(const PairContext& cx, System& s, int k, Batches& batches) {
@@ -428,18 +422,17 @@ struct System::Impl {
     }
     for (int g = s.block_group_[k]; g < s.block_group_[k + 1]; ++g) {
       const int p0 = s.group_start_[g], p1 = s.group_start_[g + 1];
-      if (kBatchesSpheres<Law> && !s.group_cross_[g] && p1 - p0 == 1 && s.pairs_[p0].spheres &&
-          !(s.coeffs_[s.pairs_[p0].coeff].restitution_velocity_scale > 0)) {
-        flush_members<Law, true>(cx, s, members);
-        batch_sphere_pair<Law, true>(cx, s, p0, batch);
+      if (!s.group_cross_[g] && in_lanes<Law>(s, p0)) {
+        if (p1 - p0 == 1 && s.pairs_[p0].spheres) {
+          flush_members<Law, true>(cx, s, members);
+          batch_sphere_pair<Law, true>(cx, s, p0, batch);
+        } else {
+          flush_spheres<Law, true>(cx, s, batch);
+          batch_member_group<Law, true>(cx, s, p0, p1, members);
+        }
         continue;
       }
       flush_spheres<Law, true>(cx, s, batch);
-      if (kBatchesSpheres<Law> && !s.group_cross_[g] &&
-          !(s.coeffs_[s.pairs_[p0].coeff].restitution_velocity_scale > 0)) {
-        batch_member_group<Law, true>(cx, s, p0, p1, members);
-        continue;
-      }
       flush_members<Law, true>(cx, s, members);
       if (!s.group_cross_[g]) {
         if (p1 - p0 == 1)
@@ -617,7 +610,7 @@ struct System::Impl {
       for (int c = 0; c < ncross; ++c) {
         const int g = s.cross_groups_[c];
         const int p0 = s.group_start_[g], p1 = s.group_start_[g + 1];
-        if (kBatchesSpheres<Law> && !(s.coeffs_[s.pairs_[p0].coeff].restitution_velocity_scale > 0)) {
+        if (in_lanes<Law>(s, p0)) {
           if (p1 - p0 == 1 && s.pairs_[p0].spheres)
             batch_sphere_pair<Law, false>(cx, s, p0, batches.spheres);
           else
@@ -1455,13 +1448,6 @@ void System::kick_body(int i, double h, const Mat3& r) {
 
 void System::drift_body(int i, double h, const Mat3& r) {
   pos_[i] += vel_[i] * h;
-  if (b_centred_[i] && b_isotropic_[i]) {
-    // A plain sphere: its orientation is only output, so it turns by the normalised first-order
-    // quaternion of omega h (exact to second order in the angle) instead of an exact sin/cos rotation.
-    const Vec3 half = angmom_[i] * (0.5 * h * inv_inertia_[i].x());
-    quat_[i] = (Quat(1.0, half.x(), half.y(), half.z()) * quat_[i]).normalized();
-    return;
-  }
   if (const int k = b_symmetry_axis_[i]; k >= 0) {
     symmetric_top_rotation(quat_[i], angmom_[i], inv_inertia_[i], k, r.col(k), h);
     return;
@@ -1491,8 +1477,6 @@ void System::kick(double h) {
 // each body's updates are those of separate passes, in the same order. Returns how far a member has
 // moved at most since the last neighbour-list build.
 double System::advance_body(int i, double h, bool close_previous) {
-  if (b_centred_[i] && b_isotropic_[i])
-    return advance_sphere(sphere_motion(), i, close_previous ? h : 0.5 * h, h);
   const Mat3 r_before = rotation_of(i);
   // The previous step's closing half kick and this step's opening one use the same forces, so they
   // are one full kick (leapfrog); the rolling-torque clamp then limits the full step's spin change.

@@ -164,10 +164,11 @@ class System {
   DEMCAL_ALWAYS_INLINE inline void drift_body(int i, double h, const Mat3& r);  // r: its rotation now
   void kick(double h);
   double advance_bodies(double h, bool close_previous);
-  // One body's part of advance_bodies; returns its largest squared member displacement since the
-  // last list build.
+  // One body's part of advance_bodies, for a body that is not a plain sphere (advance_block hands
+  // those to advance_spheres); returns its largest squared member displacement since the last build.
   double advance_body(int i, double h, bool close_previous);
-  // advance_body for bodies [i0, i1), the runs of plain spheres among them a run at a time.
+  // advance_bodies' work on bodies [i0, i1): runs of plain spheres through advance_spheres, the other
+  // bodies through advance_body.
   double advance_block(const SphereMotion& motion, int i0, int i1, double h, bool close_previous);
   SphereMotion sphere_motion();  // views of the arrays a sphere's step reads and writes
   // The forces of this step and then, in the same parallel pass, the next step's advance by h (with
