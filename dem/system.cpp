@@ -519,8 +519,9 @@ struct System::Impl {
     }
     if (touches.empty()) {
       // No candidate wall, or near one without touching it (most candidates): nothing to add, only
-      // stale histories to clear.
-      clear_wall_slots(s, m0, m1);
+      // stale histories to clear, and those only if the body touched a wall last time (its slots lie
+      // hundreds of bytes apart, so a look at each would cost a cache miss per body and step).
+      if (s.b_wall_contacts_[i] != 0) clear_wall_slots(s, m0, m1);
       s.b_wall_contacts_[i] = 0;
       return;
     }

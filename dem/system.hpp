@@ -271,7 +271,9 @@ class System {
     ContactHistory history;
     Vec3 force{0, 0, 0};
   };
-  std::vector<WallSlot> wall_slots_;        // num_members * kWallSlots
+  // num_members * kWallSlots; a body with no wall contact in the last evaluation (b_wall_contacts_
+  // zero) has all its members' slots empty.
+  std::vector<WallSlot> wall_slots_;
   std::vector<std::uint64_t> b_wall_mask_;  // candidate walls per body
   std::vector<Vec3> wall_force_;
   std::vector<double> wall_extent_;
