@@ -257,10 +257,11 @@ struct System::Impl {
   // Whether the group starting at pair p0 goes through the lanes: they are written for this normal and
   // tangential law with a constant restitution (e(v) needs the damping map, which they do not hold).
   template <class Law>
+  static constexpr bool kLaneLaw = std::is_same_v<typename Law::normal, HertzNormal> &&
+                                   std::is_same_v<typename Law::tangential, MindlinHistoryTangential>;
+  template <class Law>
   DEMCAL_ALWAYS_INLINE static bool in_lanes(const System& s, int p0) {
-    constexpr bool kLaneLaw = std::is_same_v<typename Law::normal, HertzNormal> &&
-                              std::is_same_v<typename Law::tangential, MindlinHistoryTangential>;
-    return kLaneLaw && !(s.coeffs_[s.pairs_[p0].coeff].restitution_velocity_scale > 0);
+    return kLaneLaw<Law> && !(s.coeffs_[s.pairs_[p0].coeff].restitution_velocity_scale > 0);
   }
 
   // What pair p adds to its bodies: into their sums (Accumulate: a group inside one block) or into
@@ -421,6 +422,15 @@ struct System::Impl {
       }
     }
     for (int g = s.block_group_[k]; g < s.block_group_[k + 1]; ++g) {
+      if constexpr (kLaneLaw<Law>) {
+        if (const int end = s.sphere_run_end_[g]; end > g) {
+          flush_members<Law, true>(cx, s, members);
+          const int q1 = s.group_start_[end];
+          for (int p = s.group_start_[g]; p < q1; ++p) batch_sphere_pair<Law, true>(cx, s, p, batch);
+          g = end - 1;
+          continue;
+        }
+      }
       const int p0 = s.group_start_[g], p1 = s.group_start_[g + 1];
       if (!s.group_cross_[g] && in_lanes<Law>(s, p0)) {
         if (p1 - p0 == 1 && s.pairs_[p0].spheres) {
@@ -1198,6 +1208,18 @@ void System::build_force_blocks() {
   std::vector<int> fill(incoming_start_.begin(), incoming_start_.end() - 1);
   for (const int h : cross_groups_)
     for (int p = group_start_[h]; p < group_start_[h + 1]; ++p) incoming_pairs_[fill[pairs_[p].body_b]++] = p;
+  // Runs of lone sphere pairs with a constant restitution inside each block (the whole list of a bed of
+  // spheres), which the contact loop walks pair by pair without looking at each group.
+  sphere_run_end_.resize(static_cast<size_t>(ng));
+  for (int k = 0; k < nblocks; ++k)
+    for (int h = block_group_[k + 1] - 1; h >= block_group_[k]; --h) {
+      const Pair& first = pairs_[group_start_[h]];
+      const bool sphere = !group_cross_[h] && group_start_[h + 1] - group_start_[h] == 1 && first.spheres &&
+                          !(coeffs_[first.coeff].restitution_velocity_scale > 0);
+      sphere_run_end_[h] = !sphere ? h : h + 1 < block_group_[k + 1] && sphere_run_end_[h + 1] > h + 1
+                                             ? sphere_run_end_[h + 1]
+                                             : h + 1;
+    }
 }
 
 void System::rebuild() {

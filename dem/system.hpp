@@ -234,6 +234,9 @@ class System {
   std::vector<int> block_body_, block_group_;
   std::vector<int> cross_groups_;  // ascending
   std::vector<char> group_cross_;
+  // Per group g: the end of the run of lone sphere pairs in lanes (not cross, constant restitution) in
+  // its block that starts at g, or g itself if g is not such a pair.
+  std::vector<int> sphere_run_end_;
   // Per body: the cross pairs in which it is body b (CSR, ascending pair index); their sides come
   // first in its sum, because their body a lies in an earlier block.
   std::vector<int> incoming_start_, incoming_pairs_;
