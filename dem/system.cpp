@@ -314,8 +314,9 @@ struct System::Impl {
   }
 
   // Computes the batch and adds each contact to its bodies' sums, in lane order (pair index order).
+  // Kept out of line: inlined into a pair loop it crowds that loop's registers (-7 % on the bed).
   template <class Law, bool Accumulate>
-  static void flush_spheres(const PairContext& cx, System& s, SphereBatch& b) {
+  [[gnu::noinline]] static void flush_spheres(const PairContext& cx, System& s, SphereBatch& b) {
     if (b.count == 0) return;
     for (int l = 0; l < b.count; ++l) {
       const Pair& pr = s.pairs_[b.pair[l]];
@@ -348,6 +349,38 @@ struct System::Impl {
     b.count = l + touching;
     if (!touching & (pr.history.impact_speed >= 0)) pr.history = ContactHistory{};  // forget
     if (b.count == SphereBatch::kLanes) flush_spheres<Law, Accumulate>(cx, s, b);
+  }
+
+  // The run of lone sphere pairs [p0, p1) inside one block: batch_sphere_pair's work with the lane count
+  // and the arrays in registers (a store to pair_touch_, a char, could otherwise change any of them),
+  // and a pair's history looked at only if it touched in the last evaluation (rebuild() sets
+  // pair_touch_ from the carried histories), so that the probe of a pair reads its first bytes only.
+  template <class Law>
+  static void sphere_run(const PairContext& cx, System& s, int p0, int p1, SphereBatch& b) {
+    Pair* const pairs = s.pairs_.data();
+    const Vec3* const pos = s.m_pos_.data();
+    char* const touch = s.pair_touch_.data();
+    int count = b.count;
+    for (int p = p0; p < p1; ++p) {
+      Pair& pr = pairs[p];
+      const Vec3 d = pos[pr.a] - pos[pr.b];
+      const double d2 = d.squaredNorm();
+      const bool touching = d2 < pr.radius_sum * pr.radius_sum;
+      // Separated since the last evaluation, as one integer test: tested as two bools, the compiler
+      // branches on `touching`, which about a third of the pairs fail in no predictable order.
+      const int separated = touch[p] & (static_cast<int>(touching) ^ 1);
+      touch[p] = touching;
+      b.pair[count] = p;
+      b.dx[count] = d.x(), b.dy[count] = d.y(), b.dz[count] = d.z(), b.d2[count] = d2;
+      count += touching;
+      if (separated != 0) forget(pr.history);
+      if (count == SphereBatch::kLanes) {
+        b.count = count;
+        flush_spheres<Law, true>(cx, s, b);
+        count = 0;
+      }
+    }
+    b.count = count;
   }
 
   // Computes the member batch and adds each contact to its bodies' sums, in lane order (pair order).
@@ -425,8 +458,7 @@ struct System::Impl {
       if constexpr (kLaneLaw<Law>) {
         if (const int end = s.sphere_run_end_[g]; end > g) {
           flush_members<Law, true>(cx, s, members);
-          const int q1 = s.group_start_[end];
-          for (int p = s.group_start_[g]; p < q1; ++p) batch_sphere_pair<Law, true>(cx, s, p, batch);
+          sphere_run<Law>(cx, s, s.group_start_[g], s.group_start_[end], batch);
           g = end - 1;
           continue;
         }
@@ -1371,7 +1403,9 @@ void System::rebuild() {
   }
   std::swap(pairs_, pairs_next_);
   pair_side_.resize(2 * pairs_.size());
-  pair_touch_.assign(pairs_.size(), 0);
+  // Whether each pair touched in the last evaluation, as far as its carried history tells.
+  pair_touch_.resize(pairs_.size());
+  for (size_t p = 0; p < pairs_.size(); ++p) pair_touch_[p] = pairs_[p].history.impact_speed >= 0;
   pair_geometry_.resize(pairs_.size());
   pair_stiffness_.assign(pairs_.size(), 0.0);
   group_start_.clear();
