@@ -9,6 +9,8 @@
 #include <limits>
 #include <numeric>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "dem/member_placement.hpp"
 #include "dem/parallel.hpp"
@@ -628,7 +630,7 @@ struct System::Impl {
 
   // All forces of a step in one parallel region: the cross groups of all blocks, then per block (one
   // per thread) its pair sums, gravity and fields, and its wall contacts, which need nothing of the
-  // other blocks, so a thread goes on without waiting; afterwards the walls' reactions.
+  // other blocks, so a thread goes on without waiting.
   //
   // With advance_h > 0 each block then goes on to the next step's advance of its own bodies (the full
   // kick, the drift, the kinematics, the members), which reads nothing of the other blocks either; the
@@ -685,22 +687,7 @@ struct System::Impl {
 #pragma omp critical(demcal_forces_moved)
       d2 = std::max(d2, moved);
     });
-    wall_reactions(s);
     return d2;
-  }
-
-  // Reaction on the walls, summed in member order (bodies without wall contact hold no used slot).
-  static void wall_reactions(System& s) {
-    const int nb = s.num_bodies();
-    if (s.num_walls() == 0) return;
-    std::fill(s.wall_force_.begin(), s.wall_force_.end(), Vec3::Zero());
-    for (int i = 0; i < nb; ++i) {
-      if (s.b_wall_contacts_[i] == 0) continue;
-      const auto first = s.wall_slots_.begin() + static_cast<std::ptrdiff_t>(s.b_first_[i]) * kWallSlots;
-      const auto last = first + static_cast<std::ptrdiff_t>(s.b_count_[i]) * kWallSlots;
-      for (auto slot = first; slot != last; ++slot)
-        if (slot->wall >= 0) s.wall_force_[slot->wall] -= slot->force;
-    }
   }
 
   // Empties the wall slots of members [m0, m1). Used slots are packed from the front of each member's
@@ -798,11 +785,26 @@ int System::add_body(int template_id, int material, const Vec3& position, const 
   return id;
 }
 
+// The reaction on wall w, summed in member order (bodies without wall contact hold no used slot).
+Vec3 System::wall_force(int w) const {
+  if (w < 0 || w >= num_walls())
+    throw std::out_of_range("wall_force: no wall " + std::to_string(w) + " (the system has " +
+                            std::to_string(num_walls()) + ")");
+  Vec3 force = Vec3::Zero();
+  for (int i = 0; i < static_cast<int>(b_wall_contacts_.size()); ++i) {
+    if (b_wall_contacts_[i] == 0) continue;
+    const auto first = wall_slots_.begin() + static_cast<std::ptrdiff_t>(b_first_[i]) * kWallSlots;
+    const auto last = first + static_cast<std::ptrdiff_t>(b_count_[i]) * kWallSlots;
+    for (auto slot = first; slot != last; ++slot)
+      if (slot->wall == w) force -= slot->force;
+  }
+  return force;
+}
+
 int System::add_wall(Wall w) {
   if (walls_.size() >= 64) throw std::invalid_argument("at most 64 walls per system");
   const Aabb b = w.geometry().bounds();
   walls_.push_back(std::move(w));
-  wall_force_.push_back(Vec3::Zero());
   const double extent = std::max(b.lo.cwiseAbs().maxCoeff(), b.hi.cwiseAbs().maxCoeff());
   wall_extent_.push_back(std::isfinite(extent) ? extent * std::sqrt(3.0) : 0.0);
   needs_rebuild_ = true;

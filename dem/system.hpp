@@ -126,8 +126,9 @@ class System {
   // Body pairs whose two bodies lie in different threads' force blocks at the last list build (0 on
   // one thread).
   std::size_t cross_body_pairs() const { return cross_groups_.size(); }
-  // Total force that bodies exerted on wall w in the last force evaluation.
-  Vec3 wall_force(int w) const { return wall_force_.at(w); }
+  // Total force that bodies exerted on wall w in the last force evaluation, summed from the wall
+  // contacts' slots when asked (the steps themselves never need it).
+  Vec3 wall_force(int w) const;
   std::int64_t neighbor_rebuilds() const { return rebuilds_; }
   // Times the threads' force blocks were drawn: at every list build, and between builds when the
   // threads' measured times drifted apart.
@@ -278,7 +279,6 @@ class System {
   // zero) has all its members' slots empty.
   std::vector<WallSlot> wall_slots_;
   std::vector<std::uint64_t> b_wall_mask_;  // candidate walls per body
-  std::vector<Vec3> wall_force_;
   std::vector<double> wall_extent_;
   double wall_moved_ = 0;
 

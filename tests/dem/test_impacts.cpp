@@ -170,3 +170,23 @@ TEST_CASE("a blow-up or escape stops the run with a message that says where", "[
     CHECK(msg.find("body 0") != std::string::npos);
   }
 }
+
+TEST_CASE("a sphere at rest on the floor presses on it with its weight, and on no other wall", "[dem][walls]") {
+  PairProperties p = frictionless(0.3);
+  p.static_friction = 0.5;
+  SystemSettings st;
+  System s(stem_steel_table(p), st);
+  const int floor = add_floor(s);
+  const int roof =
+      s.add_wall(Wall("roof", std::make_shared<PlaneGeometry>(Vec3(0, 0, 0.05), Vec3(0, 0, -1)), 1));
+  const double r = 1e-3;
+  const int t = s.add_template(sphere_template(r, 615.0));
+  s.add_body(t, 0, Vec3(0, 0, r + 1e-4));
+  s.add_body(t, 0, Vec3(0.01, 0, r + 3e-4));
+  s.step(40000);  // 0.4 s: long settled at e = 0.3
+  const double weight = 2 * 615.0 * 4.0 / 3.0 * kPi * r * r * r * 9.81;
+  CHECK(s.wall_force(floor).z() == Approx(-weight).epsilon(1e-6));
+  CHECK(s.wall_force(floor).head<2>().norm() < 1e-9 * weight);
+  CHECK(s.wall_force(roof).norm() == 0.0);
+  CHECK_THROWS_AS(s.wall_force(2), std::out_of_range);
+}
