@@ -133,15 +133,23 @@ DEMCAL_ALWAYS_INLINE inline void load_spins(const Batch& b, int l, LawInput& in)
   in.axis_b = {b.bxx[l], b.bxy[l], b.bxz[l]};
 }
 
-template <class Batch>
+// Only the elastic-plastic rolling law keeps a rolling spring moment in the history.
+template <class Rolling>
+constexpr bool kRollingSpring = std::is_same_v<Rolling, ElasticPlasticRolling>;
+
+template <class Rolling, class Batch>
 DEMCAL_ALWAYS_INLINE inline LawHistory history(const Batch& b, int l) {
-  return {{b.shx[l], b.shy[l], b.shz[l]}, {b.rtx[l], b.rty[l], b.rtz[l]}, b.impact[l]};
+  if constexpr (kRollingSpring<Rolling>)
+    return {{b.shx[l], b.shy[l], b.shz[l]}, {b.rtx[l], b.rty[l], b.rtz[l]}, b.impact[l]};
+  else
+    return {{b.shx[l], b.shy[l], b.shz[l]}, {0.0, 0.0, 0.0}, b.impact[l]};
 }
-template <class Batch>
+template <class Rolling, class Batch>
 DEMCAL_ALWAYS_INLINE inline void write(Batch& b, int l, const LawHistory& h, V3 force, V3 torque_a,
                                        V3 torque_b, const LawOutput& out) {
   b.shx[l] = h.shear.x, b.shy[l] = h.shear.y, b.shz[l] = h.shear.z;
-  b.rtx[l] = h.rolling_torque.x, b.rty[l] = h.rolling_torque.y, b.rtz[l] = h.rolling_torque.z;
+  if constexpr (kRollingSpring<Rolling>)
+    b.rtx[l] = h.rolling_torque.x, b.rty[l] = h.rolling_torque.y, b.rtz[l] = h.rolling_torque.z;
   b.impact[l] = h.impact_speed;
   b.fx[l] = force.x, b.fy[l] = force.y, b.fz[l] = force.z;
   b.tax[l] = torque_a.x, b.tay[l] = torque_a.y, b.taz[l] = torque_a.z;
@@ -182,13 +190,13 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void sphere_contact
     in.arm_a = (!arm_across_spin | (b.spin_a[l] == 0)) ? ra_contact : across_a;
     in.arm_b = (!arm_across_spin | (b.spin_b[l] == 0)) ? rb_contact : across_b;
     in.sqrt_rd_mass = std::sqrt(in.sqrt_rd * b.mass_eff[l]);
-    LawHistory h = history(b, l);
+    LawHistory h = history<Rolling>(b, l);
     const LawOutput out = law<Rolling, Cohesion>(coeffs[b.coeff[l]], in, h, dt);
     // Torques of the tangential force: -ra' n x F on a and -rb' n x F on b.
     const V3 turn = cross(n, out.force_on_a);
     V3 torque_a = -ra_contact * turn, torque_b = -rb_contact * turn;
     add_spring_moment<Rolling>(torque_a, torque_b, out);
-    write(b, l, h, out.force_on_a, torque_a, torque_b, out);
+    write<Rolling>(b, l, h, out.force_on_a, torque_a, torque_b, out);
   }
 }
 
@@ -218,11 +226,11 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void member_contact
     in.arm_a = arm(arm_a, in.axis_a, b.spin_a[l], arm_across_spin);
     in.arm_b = arm(arm_b, in.axis_b, b.spin_b[l], arm_across_spin);
     in.sqrt_rd_mass = std::sqrt(in.sqrt_rd * b.mass_eff[l]);
-    LawHistory h = history(b, l);
+    LawHistory h = history<Rolling>(b, l);
     const LawOutput out = law<Rolling, Cohesion>(coeffs[b.coeff[l]], in, h, dt);
     V3 torque_a = cross(arm_a, out.force_on_a), torque_b = cross(arm_b, -out.force_on_a);
     add_spring_moment<Rolling>(torque_a, torque_b, out);
-    write(b, l, h, out.force_on_a, torque_a, torque_b, out);
+    write<Rolling>(b, l, h, out.force_on_a, torque_a, torque_b, out);
   }
 }
 

@@ -281,8 +281,9 @@ struct System::Impl {
     }
   }
 
-  // Lane l's spins and history, which both batch kinds read alike.
-  template <class Batch>
+  // Lane l's spins and history, which both batch kinds read alike. Only the elastic-plastic rolling
+  // law has a rolling spring moment; the lanes of the other laws neither read nor write it.
+  template <class Rolling, class Batch>
   DEMCAL_ALWAYS_INLINE static void stage_spins_and_history(const System& s, const Pair& pr, Batch& b, int l) {
     const int ba = pr.body_a, bb = pr.body_b;
     const Vec3 &wa = s.omega_[ba], &wb = s.omega_[bb], &xa = s.omega_axis_[ba], &xb = s.omega_axis_[bb];
@@ -294,17 +295,19 @@ struct System::Impl {
     b.spin_a[l] = s.omega_norm_[ba], b.spin_b[l] = s.omega_norm_[bb];
     const ContactHistory& h = pr.history;
     b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
-    b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
+    if constexpr (std::is_same_v<Rolling, ElasticPlasticRolling>)
+      b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
     b.impact[l] = h.impact_speed;
   }
 
   // The computed lanes back into the pairs' histories and their sides, in lane order (pair order).
-  template <bool Accumulate, class Batch>
+  template <class Rolling, bool Accumulate, class Batch>
   static void unstage(System& s, Batch& b) {
     for (int l = 0; l < b.count; ++l) {
       Pair& pr = s.pairs_[b.pair[l]];
       pr.history.shear = Vec3(b.shx[l], b.shy[l], b.shz[l]);
-      pr.history.rolling_torque = Vec3(b.rtx[l], b.rty[l], b.rtz[l]);
+      if constexpr (std::is_same_v<Rolling, ElasticPlasticRolling>)
+        pr.history.rolling_torque = Vec3(b.rtx[l], b.rty[l], b.rtz[l]);
       pr.history.impact_speed = b.impact[l];
       const Vec3 force(b.fx[l], b.fy[l], b.fz[l]);
       put_sides<Accumulate>(
@@ -326,11 +329,11 @@ struct System::Impl {
       b.radius_sum[l] = pr.radius_sum, b.radius_eff[l] = pr.radius_eff, b.radius_b[l] = s.m_radius_[pr.b];
       b.mass_eff[l] = pr.mass_eff;
       b.dvx[l] = dv.x(), b.dvy[l] = dv.y(), b.dvz[l] = dv.z();
-      stage_spins_and_history(s, pr, b, l);
+      stage_spins_and_history<typename Law::rolling>(s, pr, b, l);
     }
     sphere_contact_lanes<typename Law::rolling, typename Law::cohesion>(
         b, s.coeffs_.data(), cx.dt, cx.arm_mode == RollingArm::kAcrossSpin);
-    unstage<Accumulate>(s, b);
+    unstage<typename Law::rolling, Accumulate>(s, b);
   }
 
   // A listed pair of plain spheres inside one block: forgotten if apart, else put in the batch.
@@ -398,11 +401,11 @@ struct System::Impl {
       b.cbz[l] = cb.z();
       b.vax[l] = va.x(), b.vay[l] = va.y(), b.vaz[l] = va.z(), b.vbx[l] = vb.x(), b.vby[l] = vb.y(),
       b.vbz[l] = vb.z();
-      stage_spins_and_history(s, pr, b, l);
+      stage_spins_and_history<typename Law::rolling>(s, pr, b, l);
     }
     member_contact_lanes<typename Law::rolling, typename Law::cohesion>(
         b, s.coeffs_.data(), cx.dt, cx.arm_mode == RollingArm::kAcrossSpin);
-    unstage<Accumulate>(s, b);
+    unstage<typename Law::rolling, Accumulate>(s, b);
   }
 
   // Touching member pair p with overlap g and its stiffness share into the member batch.
