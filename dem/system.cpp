@@ -525,7 +525,7 @@ struct System::Impl {
 
   // Wall contacts of body i, added to its force and torque after the member pairs.
   template <class Law>
-  static void wall_contacts(System& s, int i, WallScratch& scratch) {
+  [[gnu::noinline]] static void wall_contacts(System& s, int i, WallScratch& scratch) {
     const int nw = s.num_walls();
     const int nm = s.materials_.size();
     const Impl& impl = *s.impl_;
@@ -678,7 +678,10 @@ struct System::Impl {
         block_pairs<Law>(cx, s, k, batches);
         for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
           gather_body(s, i);
-          if (nw > 0) wall_contacts<Law>(s, i, scratch);
+          // Most bodies are far from every wall and touched none last time: nothing to do (a call
+          // for each of them cost a tenth of the wall search).
+          if (nw > 0 && (s.b_wall_mask_[i] | static_cast<std::uint64_t>(s.b_wall_contacts_[i])) != 0)
+            wall_contacts<Law>(s, i, scratch);
         }
         if (advance_h > 0)
           moved = std::max(moved,
