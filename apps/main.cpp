@@ -19,7 +19,9 @@ void print_usage() {
   std::sort(cmds.begin(), cmds.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
   std::cout << "demcal " << demcal::kVersion << " (" << demcal::kGitDescribe << ")\n"
             << "usage: demcal <command> [options]   (demcal <command> --help for its options)\n\ncommands:\n";
-  for (const auto& c : cmds) std::cout << "  " << c.name << std::string(12 - std::min<size_t>(11, c.name.size()), ' ') << c.summary << "\n";
+  for (const auto& c : cmds)
+    std::cout << "  " << c.name << std::string(12 - std::min<size_t>(11, c.name.size()), ' ') << c.summary
+              << "\n";
 }
 }  // namespace
 
@@ -29,7 +31,8 @@ int main(int argc, char** argv) {
     return argc < 2 ? 1 : 0;
   }
   if (std::string(argv[1]) == "--version") {
-    std::cout << "demcal " << demcal::kVersion << " " << demcal::kGitDescribe << " " << demcal::kBuildType << "\n";
+    std::cout << "demcal " << demcal::kVersion << " " << demcal::kGitDescribe << " " << demcal::kBuildType
+              << "\n";
     return 0;
   }
   const std::string name = argv[1];

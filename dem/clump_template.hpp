@@ -17,9 +17,9 @@ struct MemberSphere {
 struct ClumpTemplate {
   std::string name;
   std::vector<MemberSphere> members;
-  double mass = 0.0;               // kg
-  Vec3 principal_inertia{0, 0, 0}; // kg m^2 about the principal axes (body x, y, z)
-  double bounding_radius = 0.0;    // max |offset| + radius, m
+  double mass = 0.0;                // kg
+  Vec3 principal_inertia{0, 0, 0};  // kg m^2 about the principal axes (body x, y, z)
+  double bounding_radius = 0.0;     // max |offset| + radius, m
 
   void update_bounding_radius();
   double min_member_radius() const;

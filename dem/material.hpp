@@ -9,9 +9,9 @@ namespace demcal::dem {
 
 struct Material {
   std::string name;
-  double density = 0.0;        // kg/m^3
-  double youngs_modulus = 0.0; // Pa
-  double shear_modulus = 0.0;  // Pa
+  double density = 0.0;         // kg/m^3
+  double youngs_modulus = 0.0;  // Pa
+  double shear_modulus = 0.0;   // Pa
   double poisson_ratio = 0.0;
   // Fills whichever of E and G is zero from the other via G = E / (2 (1 + nu)).
   void complete_elastic_constants();
@@ -24,8 +24,8 @@ struct PairProperties {
   double static_friction = 0.5;
   double rolling_friction = 0.0;
   // Extensions (0 = off).
-  double cohesion_energy_density = 0.0;   // J/m^3, linear cohesion F = k * contact area (EDEM-style)
-  double restitution_velocity_scale = 0.0; // m/s: e(v) = e0 / (1 + (v/v0)^2)^(1/4)... see contact_law.hpp
+  double cohesion_energy_density = 0.0;     // J/m^3, linear cohesion F = k * contact area (EDEM-style)
+  double restitution_velocity_scale = 0.0;  // m/s: e(v) = e0 / (1 + (v/v0)^2)^(1/4)... see contact_law.hpp
 };
 
 class MaterialTable {

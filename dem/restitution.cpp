@@ -64,7 +64,8 @@ const Table& table() {
 double hertz_restitution_for_damping(double beta_abs) { return integrate_impact(beta_abs); }
 
 double damping_for_restitution(double e, RestitutionModel model) {
-  if (!(e > 0 && e <= 1)) throw std::invalid_argument("restitution must be in (0, 1], got " + std::to_string(e));
+  if (!(e > 0 && e <= 1))
+    throw std::invalid_argument("restitution must be in (0, 1], got " + std::to_string(e));
   if (e == 1) return 0.0;
   if (model == RestitutionModel::kLinearFormula) {
     const double l = std::log(e);
@@ -88,12 +89,15 @@ double exact_damping_for_restitution(double e) {
   // Bracket in the table, then refine by bisection on the exact solution.
   auto it = std::lower_bound(t.e.rbegin(), t.e.rend(), e);  // e ascending when reversed
   if (it == t.e.rend()) return t.beta.back();
-  const size_t hi_idx = static_cast<size_t>(t.e.rend() - it) - 1;  // index with e >= target
-  double lo = t.beta[hi_idx];                                      // e(lo) >= e
+  const size_t hi_idx = static_cast<size_t>(t.e.rend() - it) - 1;                   // index with e >= target
+  double lo = t.beta[hi_idx];                                                       // e(lo) >= e
   double hi = hi_idx + 1 < t.beta.size() ? t.beta[hi_idx + 1] : t.beta.back() * 2;  // e(hi) < e
   for (int k = 0; k < 40; ++k) {
     const double mid = 0.5 * (lo + hi);
-    if (integrate_impact(mid) > e) lo = mid; else hi = mid;
+    if (integrate_impact(mid) > e)
+      lo = mid;
+    else
+      hi = mid;
   }
   return 0.5 * (lo + hi);
 }

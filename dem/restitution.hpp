@@ -9,7 +9,7 @@
 namespace demcal::dem {
 
 enum class RestitutionModel {
-  kExactHertz,  // beta solves the damped Hertz impact exactly: rebound/approach = e
+  kExactHertz,     // beta solves the damped Hertz impact exactly: rebound/approach = e
   kLinearFormula,  // beta = ln e / sqrt(ln^2 e + pi^2), as EDEM documents and LIGGGHTS implements
 };
 

@@ -69,8 +69,8 @@ struct StemModelSpec {
   // points trace a nearly round envelope and the piece rolls without bumping from ring polygon to
   // ring polygon. Overrides stagger_rings.
   bool spread_ring_phases = true;
-  bool stagger_rings = true;     // alternate rings turned by half a step: smaller holes, smoother rolling
-  bool flat_ends = true;         // false: hemispherical ends (needs length >= diameter)
+  bool stagger_rings = true;  // alternate rings turned by half a step: smaller holes, smoother rolling
+  bool flat_ends = true;      // false: hemispherical ends (needs length >= diameter)
   double core_sphere_diameter = 1.0e-3;
   CoreFill core = CoreFill::unshadowed;
   double probe_radius = 0.0;  // smallest radius of anything that touches the stem; 0: the skin radius

@@ -259,8 +259,8 @@ struct System::Impl {
   // Whether the group starting at pair p0 goes through the lanes: they are written for this normal and
   // tangential law with a constant restitution (e(v) needs the damping map, which they do not hold).
   template <class Law>
-  static constexpr bool kLaneLaw = std::is_same_v<typename Law::normal, HertzNormal> &&
-                                   std::is_same_v<typename Law::tangential, MindlinHistoryTangential>;
+  static constexpr bool kLaneLaw = std::is_same_v<typename Law::normal, HertzNormal>&&
+      std::is_same_v<typename Law::tangential, MindlinHistoryTangential>;
   template <class Law>
   DEMCAL_ALWAYS_INLINE static bool in_lanes(const System& s, int p0) {
     return kLaneLaw<Law> && !(s.coeffs_[s.pairs_[p0].coeff].restitution_velocity_scale > 0);
@@ -1256,9 +1256,10 @@ void System::build_force_blocks() {
       const Pair& first = pairs_[group_start_[h]];
       const bool sphere = !group_cross_[h] && group_start_[h + 1] - group_start_[h] == 1 && first.spheres &&
                           !(coeffs_[first.coeff].restitution_velocity_scale > 0);
-      sphere_run_end_[h] = !sphere ? h : h + 1 < block_group_[k + 1] && sphere_run_end_[h + 1] > h + 1
-                                             ? sphere_run_end_[h + 1]
-                                             : h + 1;
+      sphere_run_end_[h] = !sphere ? h
+                           : h + 1 < block_group_[k + 1] && sphere_run_end_[h + 1] > h + 1
+                               ? sphere_run_end_[h + 1]
+                               : h + 1;
     }
 }
 

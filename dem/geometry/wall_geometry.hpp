@@ -13,10 +13,10 @@ namespace demcal::dem {
 
 // One touching (or nearly touching) feature of a wall for one sphere, in the wall's local frame.
 struct WallHit {
-  Vec3 point;     // closest point on the wall surface
-  Vec3 normal;    // unit vector from the wall towards the sphere centre
-  double gap;     // |centre - point| - radius: negative means overlap
-  int feature;    // stable id of the touched feature (triangle index, 0 for analytic shapes)
+  Vec3 point;   // closest point on the wall surface
+  Vec3 normal;  // unit vector from the wall towards the sphere centre
+  double gap;   // |centre - point| - radius: negative means overlap
+  int feature;  // stable id of the touched feature (triangle index, 0 for analytic shapes)
 };
 
 struct Aabb {

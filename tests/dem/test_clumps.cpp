@@ -222,7 +222,7 @@ TEST_CASE("one, two and three threads give identical trajectories", "[dem][threa
   CHECK(cross == 0);
   for (const int threads : {2, 3}) {
     const auto many = run(threads);
-    CHECK(cross > 0);                         // contacts between the threads' blocks of bodies
+    CHECK(cross > 0);  // contacts between the threads' blocks of bodies
     INFO("threads " << threads << " draws " << draws << " builds " << builds);
     if (redraw) CHECK(draws > builds + 1000);  // re-drawn between builds (4000 steps, about 2000 builds)
     REQUIRE(one.size() == many.size());

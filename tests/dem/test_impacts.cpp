@@ -47,7 +47,8 @@ Impact sphere_on_plane(double e, double speed, double timestep = 0) {
 double stem_on_steel_contact_time(double speed) {
   Material steel = steel_material();
   steel.complete_elastic_constants();
-  const double ystar = 1.0 / ((1 - 0.37 * 0.37) / stem_material().youngs_modulus + (1 - 0.09) / steel.youngs_modulus);
+  const double ystar =
+      1.0 / ((1 - 0.37 * 0.37) / stem_material().youngs_modulus + (1 - 0.09) / steel.youngs_modulus);
   const double m = 615.0 * 4.0 / 3.0 * kPi * 1e-9;
   return hertz_contact_time(m, 1e-3, ystar, speed);
 }
@@ -171,7 +172,8 @@ TEST_CASE("a blow-up or escape stops the run with a message that says where", "[
   }
 }
 
-TEST_CASE("a sphere at rest on the floor presses on it with its weight, and on no other wall", "[dem][walls]") {
+TEST_CASE("a sphere at rest on the floor presses on it with its weight, and on no other wall",
+          "[dem][walls]") {
   PairProperties p = frictionless(0.3);
   p.static_friction = 0.5;
   SystemSettings st;
