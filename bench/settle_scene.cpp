@@ -108,6 +108,9 @@ nlohmann::json run_settle(const SettleOptions& o) {
   dem::SystemSettings st;
   st.timestep = 1e-5;
   st.skin = 0.5e-3;  // the deck's neighbor skin
+  // The deck's fix nve/sphere does not integrate the spheres' orientations, which change nothing of the
+  // bed; neither does the benchmark, so that both engines do the same work.
+  st.sphere_orientation = false;
   st.threads = o.threads;
   st.domain_lo = Vec3(-0.05, -0.05, -0.05);
   st.domain_hi = Vec3(0.05, 0.05, 0.2);

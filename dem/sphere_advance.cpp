@@ -28,8 +28,10 @@ double advance_sphere(const SphereMotion& m, int i, double kick_h, double h) {
   m.pos[i] += m.vel[i] * h;
   // A sphere's orientation is only output, so it turns by the normalised first-order quaternion of
   // omega h (exact to second order in the angle) instead of an exact sin/cos rotation.
-  const Vec3 half = m.angmom[i] * (0.5 * h * inv_i);
-  m.quat[i] = (Quat(1.0, half.x(), half.y(), half.z()) * m.quat[i]).normalized();
+  if (m.quat != nullptr) {
+    const Vec3 half = m.angmom[i] * (0.5 * h * inv_i);
+    m.quat[i] = (Quat(1.0, half.x(), half.y(), half.z()) * m.quat[i]).normalized();
+  }
   const Vec3 omega = m.angmom[i] * inv_i;
   m.omega[i] = omega;
   m.omega_norm[i] = omega.norm();
@@ -41,13 +43,13 @@ double advance_sphere(const SphereMotion& m, int i, double kick_h, double h) {
 
 // Branches are selects, which pick one already rounded result, and every product and sum is written in
 // the order Eigen evaluates advance_sphere's.
-__attribute__((target_clones("avx512f", "avx2", "default"))) double advance_spheres(const SphereMotion& m,
-                                                                                    int i0, int i1,
-                                                                                    double kick_h, double h) {
+template <bool kOrientation>
+DEMCAL_ALWAYS_INLINE inline double advance_spheres_with(const SphereMotion& m, int i0, int i1, double kick_h,
+                                                        double h) {
   double* vel = m.vel->data();
   double* angmom = m.angmom->data();
   double* pos = m.pos->data();
-  double* quat = m.quat->coeffs().data();  // x, y, z, w
+  double* quat = kOrientation ? m.quat->coeffs().data() : nullptr;  // x, y, z, w
   double* omega = m.omega->data();
   double* axis = m.omega_axis->data();
   const double* force = m.force->data();
@@ -56,7 +58,7 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) double advance_sphe
   const double* inv_inertia = m.inv_inertia->data();
 #pragma omp simd
   for (int i = i0; i < i1; ++i) {
-    const int v = 3 * i, q = 4 * i;
+    const int v = 3 * i;
     const double inv_i = inv_inertia[v];
     const double c = kick_h / m.mass[i];
     const double vx = vel[v] + force[v] * c, vy = vel[v + 1] + force[v + 1] * c,
@@ -75,18 +77,21 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) double advance_sphe
     vel[v] = vx, vel[v + 1] = vy, vel[v + 2] = vz;
     angmom[v] = lx, angmom[v + 1] = ly, angmom[v + 2] = lz;
     pos[v] = pos[v] + vx * h, pos[v + 1] = pos[v + 1] + vy * h, pos[v + 2] = pos[v + 2] + vz * h;
-    // (1, half) * q as Eigen's SSE2 quaternion product forms it, then normalised.
-    const double hx = lx * (0.5 * h * inv_i), hy = ly * (0.5 * h * inv_i), hz = lz * (0.5 * h * inv_i);
-    const double bx = quat[q], by = quat[q + 1], bz = quat[q + 2], bw = quat[q + 3];
-    const double rx = (1.0 * bx + hy * bz) - (hz * by - hx * bw);
-    const double ry = (1.0 * by + hy * bw) + (hz * bx - hx * bz);
-    const double rz = (1.0 * bz - hy * bx) + (hz * bw + hx * by);
-    const double rw = (1.0 * bw - hy * by) - (hz * bz + hx * bx);
-    const double r2 = (rx * rx + rz * rz) + (ry * ry + rw * rw);
-    const double rn = std::sqrt(r2);
-    const bool unit = r2 > 0;
-    quat[q] = unit ? rx / rn : rx, quat[q + 1] = unit ? ry / rn : ry;
-    quat[q + 2] = unit ? rz / rn : rz, quat[q + 3] = unit ? rw / rn : rw;
+    if constexpr (kOrientation) {
+      // (1, half) * q as Eigen's SSE2 quaternion product forms it, then normalised.
+      const double hx = lx * (0.5 * h * inv_i), hy = ly * (0.5 * h * inv_i), hz = lz * (0.5 * h * inv_i);
+      const int q = 4 * i;
+      const double bx = quat[q], by = quat[q + 1], bz = quat[q + 2], bw = quat[q + 3];
+      const double rx = (1.0 * bx + hy * bz) - (hz * by - hx * bw);
+      const double ry = (1.0 * by + hy * bw) + (hz * bx - hx * bz);
+      const double rz = (1.0 * bz - hy * bx) + (hz * bw + hx * by);
+      const double rw = (1.0 * bw - hy * by) - (hz * bz + hx * bx);
+      const double r2 = (rx * rx + rz * rz) + (ry * ry + rw * rw);
+      const double rn = std::sqrt(r2);
+      const bool unit = r2 > 0;
+      quat[q] = unit ? rx / rn : rx, quat[q + 1] = unit ? ry / rn : ry;
+      quat[q + 2] = unit ? rz / rn : rz, quat[q + 3] = unit ? rw / rn : rw;
+    }
     const double ox = lx * inv_i, oy = ly * inv_i, oz = lz * inv_i;
     const double on = std::sqrt(dot3(ox, oy, oz, ox, oy, oz));
     omega[v] = ox, omega[v + 1] = oy, omega[v + 2] = oz;
@@ -102,6 +107,13 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) double advance_sphe
     moved = std::max(moved, (m.member_pos[k] - m.member_pos_at_build[k]).squaredNorm());
   }
   return moved;
+}
+
+__attribute__((target_clones("avx512f", "avx2", "default"))) double advance_spheres(const SphereMotion& m,
+                                                                                    int i0, int i1,
+                                                                                    double kick_h, double h) {
+  return m.quat != nullptr ? advance_spheres_with<true>(m, i0, i1, kick_h, h)
+                           : advance_spheres_with<false>(m, i0, i1, kick_h, h);
 }
 
 }  // namespace demcal::dem

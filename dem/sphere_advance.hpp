@@ -13,7 +13,7 @@ namespace demcal::dem {
 // and writes.
 struct SphereMotion {
   Vec3 *vel, *angmom, *pos, *omega, *omega_axis;
-  Quat* quat;
+  Quat* quat;  // null: the orientations are not integrated (SystemSettings::sphere_orientation)
   double* omega_norm;
   const Vec3 *force, *torque, *rolling_torque, *inv_inertia;
   const double* mass;

@@ -1553,11 +1553,23 @@ double System::advance_body(int i, double h, bool close_previous) {
   return place_members(i, r_after);
 }
 
+const Quat& System::orientation(int i) const {
+  const int k = slot_[i];
+  if (!settings_.sphere_orientation && b_centred_[k] && b_isotropic_[k])
+    throw std::logic_error("orientation of body " + std::to_string(i) +
+                           ": a plain sphere's orientation is not integrated (sphere_orientation is off)");
+  return quat_[k];
+}
+
 SphereMotion System::sphere_motion() {
-  return SphereMotion{vel_.data(),        angmom_.data(),         pos_.data(),           omega_.data(),
-                      omega_axis_.data(), quat_.data(),           omega_norm_.data(),    force_.data(),
-                      torque_.data(),     rolling_torque_.data(), inv_inertia_.data(),   mass_.data(),
-                      b_first_.data(),    m_pos_.data(),          m_pos_at_build_.data()};
+  return SphereMotion{vel_.data(),           angmom_.data(),
+                      pos_.data(),           omega_.data(),
+                      omega_axis_.data(),    settings_.sphere_orientation ? quat_.data() : nullptr,
+                      omega_norm_.data(),    force_.data(),
+                      torque_.data(),        rolling_torque_.data(),
+                      inv_inertia_.data(),   mass_.data(),
+                      b_first_.data(),       m_pos_.data(),
+                      m_pos_at_build_.data()};
 }
 
 double System::advance_block(const SphereMotion& motion, int i0, int i1, double h, bool close_previous) {

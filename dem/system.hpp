@@ -44,6 +44,10 @@ struct SystemSettings {
   // build. The blocks only decide who computes what; results are the same bits for any blocks.
   int balance_every = 200;
   double balance_tolerance = 1.03;
+  // Whether plain spheres' orientations are integrated. A sphere's orientation changes nothing of its
+  // motion or contacts; it is only output (orientation()). Off, as in LIGGGHTS's nve/sphere, a sphere
+  // bed steps 5-15 % faster, and orientation() of a plain sphere is refused.
+  bool sphere_orientation = true;
 };
 
 class SimulationError : public std::runtime_error {
@@ -100,7 +104,8 @@ class System {
   const Vec3& position(int i) const { return pos_[slot_[i]]; }
   const Vec3& velocity(int i) const { return vel_[slot_[i]]; }
   Vec3 angular_velocity(int i) const { return slot_angular_velocity(slot_[i]); }
-  const Quat& orientation(int i) const { return quat_[slot_[i]]; }
+  // Throws std::logic_error for a plain sphere when SystemSettings::sphere_orientation is off.
+  const Quat& orientation(int i) const;
   double mass(int i) const { return mass_[slot_[i]]; }
   int template_of(int i) const { return tmpl_[slot_[i]]; }
   int material_of(int i) const { return mat_[slot_[i]]; }

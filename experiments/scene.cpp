@@ -68,6 +68,7 @@ dem::SystemSettings read_engine(const Config& cfg, int threads) {
     throw ConfigError(cfg.origin() +
                       ": engine.sort_every: expected steps between spatial re-sorts, >= 0 (0 = never)");
   s.sort_every = static_cast<int>(sort_every);
+  s.sphere_orientation = cfg.get_bool("engine.sphere_orientation", true);
   const std::string rolling = cfg.get_choice(
       "engine.rolling_model", {"constant_torque", "elastic_plastic", "none"}, "constant_torque");
   s.rolling = rolling == "none"              ? dem::RollingModel::kNone

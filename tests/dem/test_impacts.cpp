@@ -192,3 +192,33 @@ TEST_CASE("a sphere at rest on the floor presses on it with its weight, and on n
   CHECK(s.wall_force(roof).norm() == 0.0);
   CHECK_THROWS_AS(s.wall_force(2), std::out_of_range);
 }
+
+TEST_CASE("a spinning sphere landing on the floor moves alike whether its orientation is integrated or not",
+          "[dem][integrator]") {
+  // Friction and rolling resistance turn the spin into motion along the floor, so the check sees the
+  // spin, the clamp and the contact history, not only a free flight.
+  auto run = [](bool orientation) {
+    SystemSettings st;
+    st.sphere_orientation = orientation;
+    PairProperties p = frictionless(0.5);
+    p.static_friction = 0.5;
+    p.rolling_friction = 0.05;
+    System s(stem_steel_table(p), st);
+    add_floor(s);
+    const double r = 1e-3;
+    const int t = s.add_template(sphere_template(r, 615.0));
+    s.add_body(t, 0, Vec3(0, 0, r - 1e-6), Quat::Identity(), Vec3(0.1, 0, 0), Vec3(0, 100, 0));
+    for (int i = 0; i < 2000; ++i) s.step();
+    return std::make_pair(s.position(0), orientation ? s.orientation(0) : Quat::Identity());
+  };
+  const auto [with_pos, turned] = run(true);
+  const auto [without_pos, unused] = run(false);
+  CHECK(with_pos == without_pos);        // same bits: the orientation changes nothing of the motion
+  CHECK(std::abs(with_pos.x()) > 1e-4);  // it moved along the floor
+  CHECK(turned.angularDistance(Quat::Identity()) > 0.1);
+  SystemSettings off;
+  off.sphere_orientation = false;
+  System s(stem_steel_table(frictionless(0.5)), off);
+  s.add_body(s.add_template(sphere_template(1e-3, 615.0)), 0, Vec3::Zero());
+  CHECK_THROWS_AS(s.orientation(0), std::logic_error);
+}

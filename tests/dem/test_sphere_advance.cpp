@@ -98,3 +98,35 @@ TEST_CASE("sphere step lanes give the scalar step's bits", "[integrator][lanes]"
   CHECK(same_bits(scalar.quat.data()->coeffs().data(), lanes.quat.data()->coeffs().data(), 4 * n));
   CHECK(stopped > 30);  // the clamp stopped spins (kind 2), so its select was taken both ways
 }
+
+TEST_CASE("a sphere step without orientations moves the spheres as one with them", "[integrator][lanes]") {
+  const int n = 101;
+  std::mt19937_64 rng(77);
+  Spheres with(n, rng);
+  Spheres scalar = with, lanes = with;
+  const std::vector<Quat> start = with.quat;
+  const double h = 1e-5;
+  for (int step = 0; step < 10; ++step) {
+    const double kick_h = step == 0 ? 0.5 * h : h;
+    SphereMotion mw = with.motion(), ms = scalar.motion(), ml = lanes.motion();
+    ms.quat = nullptr;
+    ml.quat = nullptr;
+    const double moved_with = advance_spheres(mw, 0, n, kick_h, h);
+    double moved_scalar = 0;
+    for (int i = 0; i < n; ++i) moved_scalar = std::max(moved_scalar, advance_sphere(ms, i, kick_h, h));
+    const double moved_lanes = advance_spheres(ml, 0, n, kick_h, h);
+    CHECK(same_bits(&moved_with, &moved_lanes, 1));
+    CHECK(same_bits(&moved_scalar, &moved_lanes, 1));
+  }
+  for (const Spheres* s : {&scalar, &lanes}) {
+    CHECK(same(with.vel, s->vel));
+    CHECK(same(with.angmom, s->angmom));
+    CHECK(same(with.pos, s->pos));
+    CHECK(same(with.axis, s->axis));
+    CHECK(same(with.member_pos, s->member_pos));
+    CHECK(same_bits(with.spin.data(), s->spin.data(), n));
+    // Left as they were, where the step with orientations turned them.
+    CHECK(same_bits(start.data()->coeffs().data(), s->quat.data()->coeffs().data(), 4 * n));
+  }
+  CHECK(with.quat[1].angularDistance(start[1]) > 0);
+}
