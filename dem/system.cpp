@@ -452,8 +452,9 @@ struct System::Impl {
   static void block_pairs(const PairContext& cx, System& s, int k, Batches& batches) {
     SphereBatch& batch = batches.spheres;
     MemberBatch& members = batches.members;
+    // Every body's sums are zero here: gather_body empties those it read something from.
     for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
-      BodySums& sums = s.body_sums_[i] = BodySums{};
+      BodySums& sums = s.body_sums_[i];
       for (int q = s.incoming_start_[i]; q < s.incoming_start_[i + 1]; ++q) {
         const int p = s.incoming_pairs_[q];
         if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(p) + 1]);
@@ -502,11 +503,15 @@ struct System::Impl {
     s.torque_[i].setZero();
     s.rolling_torque_[i].setZero();
     for (const auto& field : s.fields_) field->apply(s.id_[i], s, s.force_[i], s.torque_[i]);
-    const BodySums& sums = s.body_sums_[i];
+    BodySums& sums = s.body_sums_[i];
     s.force_[i] += sums.force;
     s.torque_[i] += sums.torque;
     s.rolling_torque_[i] += sums.rolling;
     s.b_contacts_[i] = sums.contacts;
+    // Emptied for the next evaluation here, where they were just read, and only if a contact added to
+    // them: most bodies of a falling or sparse packing have none, and a pass that emptied every body's
+    // sums before the pairs cost a fifth of such a step.
+    if (sums.contacts != 0) sums = BodySums{};
   }
 
   struct WallTouch {
@@ -1185,7 +1190,7 @@ void System::build_force_blocks() {
   const int nb = num_bodies();
   const int ng = static_cast<int>(group_start_.size()) - 1;
   const int nblocks = std::max(1, settings_.threads);
-  body_sums_.resize(static_cast<size_t>(nb));
+  body_sums_.assign(static_cast<size_t>(nb), BodySums{});  // gather_body keeps them zero from here on
   // Block boundaries at about equal shares of the work of a step: a body's listed pairs (as body a)
   // plus its members' integration and gather, and their wall contacts where a wall is near. The shares
   // only balance the threads; the results do not depend on them.
