@@ -259,8 +259,9 @@ struct System::Impl {
   // Whether the group starting at pair p0 goes through the lanes: they are written for this normal and
   // tangential law with a constant restitution (e(v) needs the damping map, which they do not hold).
   template <class Law>
-  static constexpr bool kLaneLaw = std::is_same_v<typename Law::normal, HertzNormal>&&
-      std::is_same_v<typename Law::tangential, MindlinHistoryTangential>;
+  static constexpr bool kLaneLaw =
+      std::conjunction_v<std::is_same<typename Law::normal, HertzNormal>,
+                         std::is_same<typename Law::tangential, MindlinHistoryTangential>>;
   template <class Law>
   DEMCAL_ALWAYS_INLINE static bool in_lanes(const System& s, int p0) {
     return kLaneLaw<Law> && !(s.coeffs_[s.pairs_[p0].coeff].restitution_velocity_scale > 0);
@@ -510,7 +511,7 @@ struct System::Impl {
     s.b_contacts_[i] = sums.contacts;
     // Emptied for the next evaluation here, where they were just read, and only if a contact added to
     // them: most bodies of a falling or sparse packing have none, and a pass that emptied every body's
-    // sums before the pairs cost a fifth of such a step.
+    // sums before the pairs cost about a sixth of such a step.
     if (sums.contacts != 0) sums = BodySums{};
   }
 
@@ -912,7 +913,7 @@ Vec3 System::anisotropic_angular_velocity(int i) const {
 }
 
 Mat3 System::rotation_of(int i) const {
-  if (b_centred_[i] && b_isotropic_[i]) return Mat3::Identity();  // not needed by a plain sphere
+  if (plain_sphere(i)) return Mat3::Identity();  // not needed by a plain sphere
   return quat_[i].toRotationMatrix();
 }
 
@@ -1560,16 +1561,17 @@ double System::advance_body(int i, double h, bool close_previous) {
 
 const Quat& System::orientation(int i) const {
   const int k = slot_[i];
-  if (!settings_.sphere_orientation && b_centred_[k] && b_isotropic_[k])
+  if (!settings_.sphere_orientation && plain_sphere(k))
     throw std::logic_error("orientation of body " + std::to_string(i) +
                            ": a plain sphere's orientation is not integrated (sphere_orientation is off)");
   return quat_[k];
 }
 
 SphereMotion System::sphere_motion() {
+  Quat* const quat = settings_.sphere_orientation ? quat_.data() : nullptr;
   return SphereMotion{vel_.data(),           angmom_.data(),
                       pos_.data(),           omega_.data(),
-                      omega_axis_.data(),    settings_.sphere_orientation ? quat_.data() : nullptr,
+                      omega_axis_.data(),    quat,
                       omega_norm_.data(),    force_.data(),
                       torque_.data(),        rolling_torque_.data(),
                       inv_inertia_.data(),   mass_.data(),
@@ -1582,7 +1584,7 @@ double System::advance_block(const SphereMotion& motion, int i0, int i1, double 
   double moved = 0;
   int run = i0;  // first body of the current run of plain spheres
   for (int i = i0; i < i1; ++i) {
-    if (b_centred_[i] && b_isotropic_[i]) continue;
+    if (plain_sphere(i)) continue;
     if (run < i) moved = std::max(moved, advance_spheres(motion, run, i, kick_h, h));
     moved = std::max(moved, advance_body(i, h, close_previous));
     run = i + 1;

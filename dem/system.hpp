@@ -46,7 +46,7 @@ struct SystemSettings {
   double balance_tolerance = 1.03;
   // Whether plain spheres' orientations are integrated. A sphere's orientation changes nothing of its
   // motion or contacts; it is only output (orientation()). Off, as in LIGGGHTS's nve/sphere, a sphere
-  // bed steps 5-15 % faster, and orientation() of a plain sphere is refused.
+  // bed steps a few per cent faster (more while it falls), and orientation() of a plain sphere is refused.
   bool sphere_orientation = true;
 };
 
@@ -203,6 +203,8 @@ class System {
   std::vector<char> b_isotropic_;
   std::vector<signed char> b_symmetry_axis_;  // symmetric top about this principal axis, or -1
   std::vector<char> b_centred_;               // a single member at the centre of mass (a plain sphere)
+  // Body in slot k is a plain sphere (one centred member, isotropic inertia): it takes the sphere step.
+  bool plain_sphere(int k) const { return b_centred_[k] && b_isotropic_[k]; }
 
   // Members.
   std::vector<int> m_body_;

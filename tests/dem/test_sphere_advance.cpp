@@ -122,6 +122,7 @@ TEST_CASE("a sphere step without orientations moves the spheres as one with them
     CHECK(same(with.vel, s->vel));
     CHECK(same(with.angmom, s->angmom));
     CHECK(same(with.pos, s->pos));
+    CHECK(same(with.omega, s->omega));
     CHECK(same(with.axis, s->axis));
     CHECK(same(with.member_pos, s->member_pos));
     CHECK(same_bits(with.spin.data(), s->spin.data(), n));
