@@ -139,8 +139,12 @@ struct System::Impl {
 
   // Clears the history of a pair that no longer touches; most listed pairs never touched, and their
   // history is left unwritten.
-  DEMCAL_ALWAYS_INLINE static void forget(ContactHistory& h) {
-    if (h.impact_speed >= 0) h = ContactHistory{};
+  DEMCAL_ALWAYS_INLINE static void forget(System& s, int p) {
+    PairHistory& h = s.pairs_[p].history;
+    if (h.impact_speed >= 0) {
+      h = PairHistory{};
+      if (s.rolling_history_) s.pair_rolling_[p].setZero();
+    }
   }
 
   // Overlap geometry of one listed member pair; false when the spheres do not touch.
@@ -148,7 +152,7 @@ struct System::Impl {
     const Vec3 d = s.m_pos_[pr.a] - s.m_pos_[pr.b];
     const double d2 = d.squaredNorm();
     if (d2 >= pr.radius_sum * pr.radius_sum) return false;
-    overlap_geometry(d, d2, pr.radius_sum, pr.radius_eff, g);
+    overlap_geometry(d, d2, pr.radius_sum, s.radius_eff(pr), g);
     return true;
   }
 
@@ -177,22 +181,29 @@ struct System::Impl {
     const Impl& impl = *s.impl_;
     const auto damping_of = [&impl](double e) { return impl.damping_of(e); };
     PairSide side_a, side_b;
+    ContactHistory history;
+    history.shear = pr.history.shear;
+    history.impact_speed = pr.history.impact_speed;
+    if (s.rolling_history_) history.rolling_torque = s.pair_rolling_[p];
+    const double mass_eff = s.mass_eff(pr);
     if (pr.spheres) {
       const int ba = pr.body_a, bb = pr.body_b;
-      const SpherePair sp{s.vel_[ba] - s.vel_[bb], s.omega_[ba],        s.omega_[bb],
-                          s.omega_axis_[ba],       s.omega_axis_[bb],   s.omega_norm_[ba],
-                          s.omega_norm_[bb],       pr.radius_sum,       s.m_radius_[pr.b],
-                          pr.mass_eff * share,     &s.coeffs_[pr.coeff]};
-      sphere_sides<Law>(sp, g, cx.dt, cx.arm_mode, pr.history, damping_of, side_a, side_b);
+      const SpherePair sp{s.vel_[ba] - s.vel_[bb], s.omega_[ba],      s.omega_[bb],        s.omega_axis_[ba],
+                          s.omega_axis_[bb],       s.omega_norm_[ba], s.omega_norm_[bb],   pr.radius_sum,
+                          s.m_radius_[pr.b],       mass_eff * share,  &s.coeffs_[pr.coeff]};
+      sphere_sides<Law>(sp, g, cx.dt, cx.arm_mode, history, damping_of, side_a, side_b);
     } else {
       const int ba = pr.body_a, bb = pr.body_b;
-      const MemberPair mp{s.m_pos_[pr.b],      s.pos_[ba],          s.pos_[bb],        s.vel_[ba],
-                          s.vel_[bb],          s.omega_[ba],        s.omega_[bb],      s.omega_axis_[ba],
-                          s.omega_axis_[bb],   s.omega_norm_[ba],   s.omega_norm_[bb], s.m_radius_[pr.b],
-                          pr.mass_eff * share, &s.coeffs_[pr.coeff]};
-      member_sides<Law>(mp, g, cx.dt, cx.arm_mode, pr.history, damping_of, side_a, side_b);
+      const MemberPair mp{s.m_pos_[pr.b],    s.pos_[ba],          s.pos_[bb],        s.vel_[ba],
+                          s.vel_[bb],        s.omega_[ba],        s.omega_[bb],      s.omega_axis_[ba],
+                          s.omega_axis_[bb], s.omega_norm_[ba],   s.omega_norm_[bb], s.m_radius_[pr.b],
+                          mass_eff * share,  &s.coeffs_[pr.coeff]};
+      member_sides<Law>(mp, g, cx.dt, cx.arm_mode, history, damping_of, side_a, side_b);
     }
     System& ms = const_cast<System&>(s);
+    pr.history.shear = history.shear;
+    pr.history.impact_speed = history.impact_speed;
+    if (s.rolling_history_) ms.pair_rolling_[p] = history.rolling_torque;
     if constexpr (Accumulate) {
       add_side(ms.body_sums_[pr.body_a], side_a);
       add_side(ms.body_sums_[pr.body_b], side_b);
@@ -229,7 +240,7 @@ struct System::Impl {
     if (touching)
       pair_contact<Law, Accumulate>(cx, p, s.pairs_[p], g, 1.0);
     else
-      forget(s.pairs_[p].history);
+      forget(s, p);
   }
 
   template <class Law, bool Accumulate>
@@ -241,7 +252,7 @@ struct System::Impl {
     const double sum = group_geometry(s, p0, p1);
     for (int p = p0; p < p1; ++p) {
       if (!s.pair_touch_[p]) {
-        forget(s.pairs_[p].history);
+        forget(s, p);
         continue;
       }
       pair_contact<Law, Accumulate>(cx, p, s.pairs_[p], s.pair_geometry_[p], s.pair_stiffness_[p] / sum);
@@ -285,7 +296,8 @@ struct System::Impl {
   // Lane l's spins and history, which both batch kinds read alike. Only the elastic-plastic rolling
   // law has a rolling spring moment; the lanes of the other laws neither read nor write it.
   template <class Rolling, class Batch>
-  DEMCAL_ALWAYS_INLINE static void stage_spins_and_history(const System& s, const Pair& pr, Batch& b, int l) {
+  DEMCAL_ALWAYS_INLINE static void stage_spins_and_history(const System& s, int p, Batch& b, int l) {
+    const Pair& pr = s.pairs_[p];
     const int ba = pr.body_a, bb = pr.body_b;
     const Vec3 &wa = s.omega_[ba], &wb = s.omega_[bb], &xa = s.omega_axis_[ba], &xb = s.omega_axis_[bb];
     b.coeff[l] = pr.coeff;
@@ -294,10 +306,12 @@ struct System::Impl {
     b.axx[l] = xa.x(), b.axy[l] = xa.y(), b.axz[l] = xa.z();
     b.bxx[l] = xb.x(), b.bxy[l] = xb.y(), b.bxz[l] = xb.z();
     b.spin_a[l] = s.omega_norm_[ba], b.spin_b[l] = s.omega_norm_[bb];
-    const ContactHistory& h = pr.history;
+    const PairHistory& h = pr.history;
     b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
-    if constexpr (std::is_same_v<Rolling, ElasticPlasticRolling>)
-      b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
+    if constexpr (std::is_same_v<Rolling, ElasticPlasticRolling>) {
+      const Vec3& rt = s.pair_rolling_[p];
+      b.rtx[l] = rt.x(), b.rty[l] = rt.y(), b.rtz[l] = rt.z();
+    }
     b.impact[l] = h.impact_speed;
   }
 
@@ -308,7 +322,7 @@ struct System::Impl {
       Pair& pr = s.pairs_[b.pair[l]];
       pr.history.shear = Vec3(b.shx[l], b.shy[l], b.shz[l]);
       if constexpr (std::is_same_v<Rolling, ElasticPlasticRolling>)
-        pr.history.rolling_torque = Vec3(b.rtx[l], b.rty[l], b.rtz[l]);
+        s.pair_rolling_[b.pair[l]] = Vec3(b.rtx[l], b.rty[l], b.rtz[l]);
       pr.history.impact_speed = b.impact[l];
       const Vec3 force(b.fx[l], b.fy[l], b.fz[l]);
       put_sides<Accumulate>(
@@ -327,10 +341,10 @@ struct System::Impl {
     for (int l = 0; l < b.count; ++l) {
       const Pair& pr = s.pairs_[b.pair[l]];
       const Vec3 dv = s.vel_[pr.body_a] - s.vel_[pr.body_b];
-      b.radius_sum[l] = pr.radius_sum, b.radius_eff[l] = pr.radius_eff, b.radius_b[l] = s.m_radius_[pr.b];
-      b.mass_eff[l] = pr.mass_eff;
+      b.radius_sum[l] = pr.radius_sum, b.radius_eff[l] = s.radius_eff(pr), b.radius_b[l] = s.m_radius_[pr.b];
+      b.mass_eff[l] = s.mass_eff(pr);
       b.dvx[l] = dv.x(), b.dvy[l] = dv.y(), b.dvz[l] = dv.z();
-      stage_spins_and_history<typename Law::rolling>(s, pr, b, l);
+      stage_spins_and_history<typename Law::rolling>(s, b.pair[l], b, l);
     }
     sphere_contact_lanes<typename Law::rolling, typename Law::cohesion>(
         b, s.coeffs_.data(), cx.dt, cx.arm_mode == RollingArm::kAcrossSpin);
@@ -353,7 +367,7 @@ struct System::Impl {
     b.pair[l] = p;
     b.dx[l] = d.x(), b.dy[l] = d.y(), b.dz[l] = d.z(), b.d2[l] = d2;
     b.count = l + touching;
-    if (!touching & (pr.history.impact_speed >= 0)) pr.history = ContactHistory{};  // forget
+    if (!touching & (pr.history.impact_speed >= 0)) forget(s, p);
     if (b.count == SphereBatch::kLanes) flush_spheres<Law, Accumulate>(cx, s, b);
   }
 
@@ -379,7 +393,7 @@ struct System::Impl {
       b.pair[count] = p;
       b.dx[count] = d.x(), b.dy[count] = d.y(), b.dz[count] = d.z(), b.d2[count] = d2;
       count += touching;
-      if (separated != 0) forget(pr.history);
+      if (separated != 0) forget(s, p);
       if (count == SphereBatch::kLanes) {
         b.count = count;
         flush_spheres<Law, true>(cx, s, b);
@@ -402,7 +416,7 @@ struct System::Impl {
       b.cbz[l] = cb.z();
       b.vax[l] = va.x(), b.vay[l] = va.y(), b.vaz[l] = va.z(), b.vbx[l] = vb.x(), b.vby[l] = vb.y(),
       b.vbz[l] = vb.z();
-      stage_spins_and_history<typename Law::rolling>(s, pr, b, l);
+      stage_spins_and_history<typename Law::rolling>(s, b.pair[l], b, l);
     }
     member_contact_lanes<typename Law::rolling, typename Law::cohesion>(
         b, s.coeffs_.data(), cx.dt, cx.arm_mode == RollingArm::kAcrossSpin);
@@ -417,7 +431,7 @@ struct System::Impl {
     b.pair[l] = p;
     b.nx[l] = g.normal.x(), b.ny[l] = g.normal.y(), b.nz[l] = g.normal.z();
     b.overlap[l] = g.overlap, b.radius_eff[l] = g.radius_eff, b.sqrt_rd[l] = g.sqrt_rd;
-    b.mass_eff[l] = s.pairs_[p].mass_eff * share;
+    b.mass_eff[l] = s.mass_eff(s.pairs_[p]) * share;
     if (b.count == MemberBatch::kLanes) flush_members<Law, Accumulate>(cx, s, b);
   }
 
@@ -432,13 +446,13 @@ struct System::Impl {
       if (touching)
         batch_member_pair<Law, Accumulate>(cx, s, p0, g, 1.0, b);
       else
-        forget(s.pairs_[p0].history);
+        forget(s, p0);
       return;
     }
     const double sum = group_geometry(s, p0, p1);
     for (int p = p0; p < p1; ++p) {
       if (!s.pair_touch_[p]) {
-        forget(s.pairs_[p].history);
+        forget(s, p);
         continue;
       }
       batch_member_pair<Law, Accumulate>(cx, s, p, s.pair_geometry_[p], s.pair_stiffness_[p] / sum, b);
@@ -897,14 +911,19 @@ void System::remove_bodies(const std::function<bool(int)>& pred) {
   }
   // Keep histories of surviving pairs under their new member indices (order is preserved).
   std::vector<Pair> kept;
+  std::vector<Vec3> kept_rolling;
   kept.reserve(pairs_.size());
-  for (const Pair& p : pairs_)
+  for (size_t k = 0; k < pairs_.size(); ++k) {
+    const Pair& p = pairs_[k];
     if (member_map[p.a] >= 0 && member_map[p.b] >= 0) {
       Pair q = make_pair(member_map[p.a], member_map[p.b]);
       q.history = p.history;
       kept.push_back(q);
+      if (rolling_history_) kept_rolling.push_back(pair_rolling_[k]);
     }
+  }
   pairs_ = std::move(kept);
+  pair_rolling_ = std::move(kept_rolling);
   needs_rebuild_ = true;
 }
 
@@ -1008,6 +1027,8 @@ void System::initialize() {
     }
   }
   impl_->select(settings_.rolling, cohesion);
+  rolling_history_ = settings_.rolling == RollingModel::kElasticPlastic;
+  if (rolling_history_) pair_rolling_.assign(pairs_.size(), Vec3::Zero());
 
   const double tr = rayleigh_time();
   if (settings_.timestep > 0) {
@@ -1060,9 +1081,6 @@ System::Pair System::make_pair(int a, int b) const {
   p.spheres = b_centred_[p.body_a] && b_centred_[p.body_b];
   const double ra = m_radius_[a], rb = m_radius_[b];
   p.radius_sum = ra + rb;
-  p.radius_eff = ra * rb / p.radius_sum;
-  const double ma = mass_[p.body_a], mb = mass_[p.body_b];
-  p.mass_eff = ma * mb / (ma + mb);
   return p;
 }
 
@@ -1174,13 +1192,14 @@ void System::sort_bodies() {
   }
   // Pairs keep body(a) < body(b): a pair whose bodies swapped order swaps its members, and its history,
   // which is a's relative to b's, changes sign.
-  for (Pair& p : pairs_) {
+  for (size_t k = 0; k < pairs_.size(); ++k) {
+    Pair& p = pairs_[k];
     int a = member_map[p.a], b = member_map[p.b];
-    ContactHistory h = p.history;
+    PairHistory h = p.history;
     if (m_body_[a] > m_body_[b]) {
       std::swap(a, b);
       h.shear = -h.shear;
-      h.rolling_torque = -h.rolling_torque;
+      if (rolling_history_) pair_rolling_[k] = -pair_rolling_[k];
     }
     p = make_pair(a, b);
     p.history = h;
@@ -1396,8 +1415,24 @@ void System::rebuild() {
   }
   // Carry contact histories over by a sorted merge with the previous list (sorted as built, unless
   // the bodies were re-sorted since).
-  if (!std::is_sorted(pairs_.begin(), pairs_.end(), key_less))
-    std::sort(pairs_.begin(), pairs_.end(), key_less);
+  if (!std::is_sorted(pairs_.begin(), pairs_.end(), key_less)) {
+    if (rolling_history_) {  // the spring moments follow their pairs
+      std::vector<int> order(pairs_.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::sort(order.begin(), order.end(), [&](int x, int y) { return key_less(pairs_[x], pairs_[y]); });
+      std::vector<Pair> sorted_pairs(pairs_.size());
+      std::vector<Vec3> sorted_rolling(pairs_.size());
+      for (size_t k = 0; k < order.size(); ++k) {
+        sorted_pairs[k] = pairs_[order[k]];
+        sorted_rolling[k] = pair_rolling_[order[k]];
+      }
+      pairs_ = std::move(sorted_pairs);
+      pair_rolling_ = std::move(sorted_rolling);
+    } else {
+      std::sort(pairs_.begin(), pairs_.end(), key_less);
+    }
+  }
+  if (rolling_history_) pair_rolling_next_.assign(fresh.size(), Vec3::Zero());
   {
     // In chunks, one per thread, each starting where its first pair falls in the previous list.
     const std::int64_t nfresh = static_cast<std::int64_t>(fresh.size());
@@ -1411,12 +1446,16 @@ void System::rebuild() {
         for (std::int64_t q = q0; q < q1; ++q) {
           Pair& p = fresh[q];
           while (j != pairs_.end() && key_less(*j, p)) ++j;
-          if (j != pairs_.end() && j->a == p.a && j->b == p.b) p.history = j->history;
+          if (j != pairs_.end() && j->a == p.a && j->b == p.b) {
+            p.history = j->history;
+            if (rolling_history_) pair_rolling_next_[q] = pair_rolling_[j - pairs_.begin()];
+          }
         }
       }
     });
   }
   std::swap(pairs_, pairs_next_);
+  std::swap(pair_rolling_, pair_rolling_next_);
   pair_side_.resize(2 * pairs_.size());
   // Whether each pair touched in the last evaluation, as far as its carried history tells.
   pair_touch_.resize(pairs_.size());

@@ -216,16 +216,34 @@ class System {
   // Member pairs (half list, sorted by body pair then members).
   // What the contact loop needs of a listed pair and does not change between list builds is kept with
   // it, so a step reads one record per pair instead of gathering radii, bodies and materials again.
-  struct Pair {
-    int a, b;                                 // members, body(a) < body(b)
-    int body_a, body_b;                       // their bodies
-    int coeff;                                // index into coeffs_
-    bool spheres;                             // both bodies are plain spheres (see pair_contact)
-    double radius_sum, radius_eff, mass_eff;  // ra + rb, ra rb / (ra + rb), ma mb / (ma + mb)
-    ContactHistory history;
+  // One cache line per pair: the probe of a pair and the contact of a touching one read the same line.
+  // R* and the reduced mass are formed from the members' radii and the bodies' masses where a touching
+  // pair needs them, and the rolling spring's moment (elastic-plastic law only) lies in pair_rolling_.
+  struct PairHistory {
+    Vec3 shear{0, 0, 0};       // ContactHistory::shear
+    double impact_speed = -1;  // ContactHistory::impact_speed
   };
+  struct alignas(64) Pair {
+    int a, b;            // members, body(a) < body(b)
+    int body_a, body_b;  // their bodies
+    int coeff;           // index into coeffs_
+    bool spheres;        // both bodies are plain spheres (see pair_contact)
+    double radius_sum;   // ra + rb
+    PairHistory history;
+  };
+  static_assert(sizeof(Pair) == 64);
   Pair make_pair(int a, int b) const;
+  // ra rb / (ra + rb) and ma mb / (ma + mb) of a listed pair, as the contact law takes them.
+  double radius_eff(const Pair& p) const { return m_radius_[p.a] * m_radius_[p.b] / p.radius_sum; }
+  double mass_eff(const Pair& p) const {
+    const double ma = mass_[p.body_a], mb = mass_[p.body_b];
+    return ma * mb / (ma + mb);
+  }
   std::vector<Pair> pairs_;
+  // The rolling spring moment of each listed pair when the law has one (elastic-plastic rolling), else
+  // empty; kept in step with pairs_ wherever pairs are built, carried, re-sorted or removed.
+  bool rolling_history_ = false;
+  std::vector<Vec3> pair_rolling_, pair_rolling_next_;
   // Scratch of the list build, kept between builds for its capacity: the next list, each thread's
   // finds, and the cell list (cell of each member, CSR of the members by cell).
   std::vector<Pair> pairs_next_;
