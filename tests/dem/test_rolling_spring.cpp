@@ -1,0 +1,103 @@
+// The elastic-plastic rolling spring between two spheres, through the whole engine: its moment is
+// contact history, and it must survive the neighbour-list builds and re-sorts that happen while the
+// contact lasts.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "dem/clump_template.hpp"
+#include "dem/system.hpp"
+#include "physics_fixtures.hpp"
+
+using namespace demcal::dem;
+using namespace demcal::dem::testing;
+
+namespace {
+
+constexpr double kRadius = 1e-3, kPress = 0.05, kRollingFriction = 0.05;
+
+// Presses sphere 0 (at the origin) and sphere 1 (on +x) together with kPress and turns them the
+// opposite ways about z with `torque`: they roll on each other without slip, which only the rolling
+// spring resists.
+class PressAndTurn : public BodyForceField {
+ public:
+  explicit PressAndTurn(double torque) : torque_(torque) {}
+  void apply(int body, const System&, Vec3& force, Vec3& torque) const override {
+    const double sign = body == 0 ? 1.0 : -1.0;
+    force.x() += sign * kPress;
+    torque.z() += sign * torque_;
+  }
+
+ private:
+  double torque_;
+};
+
+double z_angle(const Quat& q) { return 2.0 * std::atan2(q.z(), q.w()); }
+
+struct SpringRun {
+  double max_angle = 0, final_angle = 0;
+  std::int64_t rebuilds = 0;
+};
+
+// Relative rotation about z of the two spheres over `steps`, while both drift along y at `drift`
+// (m/s): that changes nothing of the contact, but with a skin of 10 um it makes the engine build its
+// list (and re-sort) anew every few dozen steps while the contact lasts.
+SpringRun roll_against_spring(double torque, int steps, double drift) {
+  PairProperties p;
+  p.restitution = 0.3;
+  p.static_friction = 0.5;
+  p.rolling_friction = kRollingFriction;
+  SystemSettings st;
+  st.gravity = Vec3::Zero();
+  st.rolling = RollingModel::kElasticPlastic;
+  st.sort_every = 1;
+  st.skin = 1e-5;
+  System s(stem_steel_table(p), st);
+  const int ball = s.add_template(sphere_template(kRadius, stem_material().density));
+  // Start at the Hertz overlap of the pressing force, so that the normal contact starts at rest.
+  const Material m = stem_material();
+  const double e_eff = 1.0 / (2 * (1 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus);
+  const double r_eff = 0.5 * kRadius;
+  const double overlap = std::pow(kPress / (4.0 / 3.0 * e_eff * std::sqrt(r_eff)), 2.0 / 3.0);
+  s.add_body(ball, 0, Vec3(0, 0, 0), Quat::Identity(), Vec3(0, drift, 0));
+  s.add_body(ball, 0, Vec3(2 * kRadius - overlap, 0, 0), Quat::Identity(), Vec3(0, drift, 0));
+  s.add_force_field(std::make_shared<PressAndTurn>(torque));
+  SpringRun out;
+  for (int k = 1; k <= steps; ++k) {
+    s.step();
+    const double angle = z_angle(s.orientation(0)) - z_angle(s.orientation(1));
+    out.max_angle = std::max(out.max_angle, angle);
+    out.final_angle = angle;
+  }
+  out.rebuilds = s.neighbor_rebuilds();
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("an elastic-plastic rolling spring holds a torque below its limit across list builds",
+          "[dem][rolling][history]") {
+  // The spring: k_r = k_t R*^2 with k_t = 8 G* sqrt(R* delta), capped at mu_r Fn R*. A torque T on each
+  // sphere winds the relative angle theta up as theta'' = 2 (T - k_r theta) / I: undamped, it swings
+  // between 0 and 2 T / k_r.
+  const Material m = stem_material();
+  const double g_eff = 1.0 / (2 * (2 - m.poisson_ratio) / m.shear_modulus);
+  const double e_eff = 1.0 / (2 * (1 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus);
+  const double r_eff = 0.5 * kRadius;
+  const double overlap = std::pow(kPress / (4.0 / 3.0 * e_eff * std::sqrt(r_eff)), 2.0 / 3.0);
+  const double k_roll = 8.0 * g_eff * std::sqrt(r_eff * overlap) * r_eff * r_eff;
+  const double cap = kRollingFriction * kPress * r_eff;
+  const double torque = 0.5 * cap;
+
+  const SpringRun undisturbed = roll_against_spring(torque, 3000, 0.0);
+  const SpringRun rebuilt = roll_against_spring(torque, 3000, 0.05);
+  INFO("max angle " << undisturbed.max_angle << " rad, theory " << 2 * torque / k_roll);
+  CHECK(undisturbed.max_angle == Approx(2 * torque / k_roll).epsilon(0.03));
+  CHECK(undisturbed.final_angle <= undisturbed.max_angle);
+  CHECK(undisturbed.final_angle >= 0);
+  // About 150 list builds in the second run; a spring that lost its moment at a build would restart
+  // from zero at the angle reached and wind on, about T / k_r further each time.
+  INFO("list builds " << undisturbed.rebuilds << " and " << rebuilt.rebuilds);
+  CHECK(rebuilt.rebuilds > undisturbed.rebuilds + 100);
+  CHECK(rebuilt.max_angle == Approx(undisturbed.max_angle).epsilon(1e-6));
+  CHECK(rebuilt.final_angle == Approx(undisturbed.final_angle).margin(1e-6 * undisturbed.max_angle));
+}
