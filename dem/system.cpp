@@ -1532,6 +1532,18 @@ void System::for_each_body_by_block(BodyFunction&& f) {
   });
 }
 
+// The forces of the state as it stands, for the opening half kick after a change made from outside
+// (the first step, set_pose, add_body, remove_bodies). No time passes in this evaluation, so it is made
+// with a zero step: the contact springs (tangential and rolling) give the force of their present
+// extension and are not wound on. Wound with a full step, every contact would take an extra step's slip
+// each time the caller touched the state, and the kick would use a force the state does not have.
+void System::forces_at_rest_in_time() {
+  const double h = dt_;
+  dt_ = 0;
+  compute_forces();
+  dt_ = h;
+}
+
 void System::compute_forces(bool kinematics_ready) {
   if (!kinematics_ready) {
     resize_kinematics();
@@ -1671,7 +1683,7 @@ void System::step(std::int64_t n) {
   if (needs_rebuild_) {
     update_members();
     rebuild();
-    compute_forces();
+    forces_at_rest_in_time();
   }
   const double h = dt_;
   // True when this step's advance (the previous step's closing half kick merged with this one's

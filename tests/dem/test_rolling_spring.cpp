@@ -41,7 +41,9 @@ struct SpringRun {
 // Relative rotation about z of the two spheres over `steps`, while both drift along y at `drift`
 // (m/s): that changes nothing of the contact, but with a skin of 10 um it makes the engine build its
 // list (and re-sort) anew every few dozen steps while the contact lasts.
-SpringRun roll_against_spring(double torque, int steps, double drift) {
+// Every `pose_every` steps (0: never) both spheres are put back where they are with set_pose, as a rig
+// that places bodies does, which also makes the engine build its list anew.
+SpringRun roll_against_spring(double torque, int steps, double drift, int pose_every = 0) {
   PairProperties p;
   p.restitution = 0.3;
   p.static_friction = 0.5;
@@ -64,6 +66,8 @@ SpringRun roll_against_spring(double torque, int steps, double drift) {
   SpringRun out;
   for (int k = 1; k <= steps; ++k) {
     s.step();
+    if (pose_every > 0 && k % pose_every == 0)
+      for (int i = 0; i < 2; ++i) s.set_pose(i, s.position(i), s.orientation(i));
     const double angle = z_angle(s.orientation(0)) - z_angle(s.orientation(1));
     out.max_angle = std::max(out.max_angle, angle);
     out.final_angle = angle;
@@ -100,4 +104,10 @@ TEST_CASE("an elastic-plastic rolling spring holds a torque below its limit acro
   CHECK(rebuilt.rebuilds > undisturbed.rebuilds + 100);
   CHECK(rebuilt.max_angle == Approx(undisturbed.max_angle).epsilon(1e-6));
   CHECK(rebuilt.final_angle == Approx(undisturbed.final_angle).margin(1e-6 * undisturbed.max_angle));
+  // Putting the bodies back where they are changes nothing either: the forces evaluated for the
+  // next step's opening half kick do not wind the springs again (a wound spring would creep, as above).
+  const SpringRun posed = roll_against_spring(torque, 3000, 0.0, 37);
+  CHECK(posed.rebuilds > undisturbed.rebuilds + 70);
+  CHECK(posed.max_angle == Approx(undisturbed.max_angle).epsilon(1e-6));
+  CHECK(posed.final_angle == Approx(undisturbed.final_angle).margin(1e-6 * undisturbed.max_angle));
 }
