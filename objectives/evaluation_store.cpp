@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "dem/results_revision.hpp"
+
 namespace demcal::objectives {
 
 namespace {
@@ -63,6 +65,7 @@ std::string record_to_json_line(const RunRecord& record) {
   for (const auto& [k, v] : record.observables) observables[k] = number_or_null(v);
   j["observables"] = observables;
   j["wall_s"] = record.wall_s;
+  j["engine_revision"] = record.engine_revision;
   return j.dump();
 }
 
@@ -79,6 +82,7 @@ RunRecord record_from_json_line(const std::string& line) {
   r.parameters = map_from(j.at("parameters"), "parameters");
   r.observables = map_from(j.at("observables"), "observables");
   r.wall_s = j.contains("wall_s") ? number_from(j.at("wall_s")) : 0.0;
+  r.engine_revision = j.contains("engine_revision") ? j.at("engine_revision").get<int>() : 1;
   return r;
 }
 
@@ -109,7 +113,10 @@ EvaluationStore::EvaluationStore(const std::filesystem::path& dir) {
     if (line.find_first_not_of(" \t\r") != std::string::npos) {
       try {
         auto record = record_from_json_line(line);
-        records_.emplace(record.key, std::move(record));
+        if (record.engine_revision == dem::kResultsRevision)
+          records_.emplace(record.key, std::move(record));
+        else
+          ++stale_;
       } catch (const std::exception& e) {
         if (!last)
           throw std::runtime_error("evaluation store '" + journal_path_.string() + "', line " +
@@ -169,7 +176,7 @@ EvaluationStore::Outcome EvaluationStore::get_or_run(const RunKey& key, const Ru
     }
   }
   const auto start = std::chrono::steady_clock::now();
-  RunRecord record{key, request.rig, request.parameters, run(), 0.0};
+  RunRecord record{key, dem::kResultsRevision, request.rig, request.parameters, run(), 0.0};
   record.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::lock_guard lock(mutex_);
   ++new_runs_;

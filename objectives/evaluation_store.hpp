@@ -30,6 +30,7 @@ RunKey parse_run_key(const std::string& text);  // throws std::invalid_argument 
 
 struct RunRecord {
   RunKey key;
+  int engine_revision = 0;  // dem::kResultsRevision of the engine that ran it (1: not recorded)
   std::string rig;
   ParameterMap parameters;
   Observables observables;
@@ -42,7 +43,8 @@ class EvaluationStore {
   EvaluationStore() = default;
   // Opens (creating it if needed) DIR/evaluations.jsonl and loads every complete record. A truncated
   // last line (a run killed while writing) is dropped and cut from the file; any other malformed line
-  // is an error naming the file and line.
+  // is an error naming the file and line. Records of another engine revision (dem::kResultsRevision)
+  // stay in the file but are not reused (stale()).
   explicit EvaluationStore(const std::filesystem::path& dir);
 
   EvaluationStore(const EvaluationStore&) = delete;
@@ -65,6 +67,7 @@ class EvaluationStore {
 
   std::size_t size() const;
   std::size_t loaded() const { return loaded_; }  // records read from the journal on open
+  std::size_t stale() const { return stale_; }    // of those, runs of another engine revision
   std::size_t hits() const;
   std::size_t new_runs() const;
   bool dropped_truncated_line() const { return dropped_truncated_line_; }
@@ -77,7 +80,7 @@ class EvaluationStore {
   std::map<RunKey, RunRecord> records_;
   std::filesystem::path journal_path_;
   std::ofstream journal_;
-  std::size_t loaded_ = 0;
+  std::size_t loaded_ = 0, stale_ = 0;
   std::size_t hits_ = 0;
   std::size_t new_runs_ = 0;
   bool dropped_truncated_line_ = false;

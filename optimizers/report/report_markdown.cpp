@@ -301,6 +301,9 @@ std::string report_markdown(const SessionResult& s, const std::filesystem::path&
      << " concurrent rig runs; demcal " << kVersion << " (" << kGitDescribe << ", " << kBuildType
      << "). Evaluation store: " << s.store_records_loaded << " runs loaded, " << s.store_new_runs
      << " simulated in this session"
+     << (s.store_records_stale > 0
+             ? ", " + std::to_string(s.store_records_stale) + " runs of another engine revision left unused"
+             : std::string())
      << (def.is_twin() ? ". **Twin study** (synthetic measurements from known true parameters)" : "")
      << ".\n\n";
   summary_section(s, md);

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "dem/results_revision.hpp"
 #include "experiments/result_json.hpp"
 
 namespace demcal::optimizers {
@@ -243,7 +244,10 @@ Json results_json(const SessionResult& s) {
   j["demcal"] = experiments::build_identity_json();
   j["threads"] = s.threads;
   j["wall_s"] = number(s.wall_s);
-  j["store"] = {{"records_loaded", s.store_records_loaded}, {"new_runs", s.store_new_runs}};
+  j["store"] = {{"records_loaded", s.store_records_loaded},
+                {"records_stale", s.store_records_stale},
+                {"new_runs", s.store_new_runs},
+                {"engine_revision", dem::kResultsRevision}};
   Json measurements = Json::array();
   for (std::size_t k = 0; k < s.study.measurements.size(); ++k) {
     const auto& m = s.study.measurements[k];

@@ -79,6 +79,7 @@ SessionResult run_session(const StudyDefinition& definition, const std::vector<S
   auto store = options.out_dir.empty() ? objectives::EvaluationStore::in_memory()
                                        : objectives::EvaluationStore::open(options.out_dir);
   session.store_records_loaded = store->loaded();
+  session.store_records_stale = store->stale();
   objectives::RunFunction run = options.run;
   objectives::ConfigHashFunction hash = options.hash;
   if (!run) {

@@ -47,6 +47,7 @@ struct SessionResult {
   std::optional<NoiseFloor> floor_paper, floor_direct;
   std::vector<StrategyResult> strategies;
   std::size_t store_records_loaded = 0;  // runs found in the journal when the session started
+  std::size_t store_records_stale = 0;   // of another engine revision there, not reused
   std::size_t store_new_runs = 0;        // runs simulated by this session
   double wall_s = 0.0;
   int threads = 0;

@@ -4,8 +4,10 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <nlohmann/json.hpp>
 #include <string>
 
+#include "dem/results_revision.hpp"
 #include "objectives/evaluation_store.hpp"
 #include "objectives/objective.hpp"
 
@@ -67,6 +69,7 @@ TEST_CASE("run keys round-trip through their text form", "[store]") {
 
 TEST_CASE("records keep their numbers and NaN through a JSON line", "[store]") {
   RunRecord r{{12345, 678},
+              demcal::dem::kResultsRevision,
               "drop",
               {{"contact.e", 0.1 + 0.2}},
               {{"rebound", 1.0 / 3.0}, {"gone", std::nan("")}},
@@ -78,6 +81,7 @@ TEST_CASE("records keep their numbers and NaN through a JSON line", "[store]") {
   CHECK(back.observables.at("rebound") == 1.0 / 3.0);
   CHECK(std::isnan(back.observables.at("gone")));
   CHECK(back.wall_s == 0.25);
+  CHECK(back.engine_revision == demcal::dem::kResultsRevision);
 }
 
 TEST_CASE("a reopened journal serves every finished run again", "[store]") {
@@ -113,6 +117,47 @@ TEST_CASE("a reopened journal serves every finished run again", "[store]") {
           first[p].observables.at("drop").at("rebound").values);
     CHECK(second[p].observables.at("drop").at("never").invalid == 3);
   }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("runs of another engine revision are kept in the journal but run again", "[store]") {
+  const fs::path dir = fresh_directory("revision");
+  CountingRig rig;
+  {
+    ObjectiveOptions options;
+    options.store = EvaluationStore::open(dir);
+    StudyObjective objective(small_study(2), rig, options);
+    objective.batch(line_of_points(2));
+  }
+  CHECK(*rig.calls == 4);
+  // The same runs as an older engine wrote them: without the revision field (revision 1).
+  const fs::path journal = dir / "evaluations.jsonl";
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(journal);
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+  }
+  {
+    std::ofstream out(journal, std::ios::trunc);
+    for (const std::string& line : lines) {
+      auto j = nlohmann::json::parse(line);
+      REQUIRE(j.at("engine_revision") == demcal::dem::kResultsRevision);
+      j.erase("engine_revision");
+      out << j.dump() << "\n";
+    }
+  }
+  auto store = EvaluationStore::open(dir);
+  CHECK(store->loaded() == 0);
+  CHECK(store->stale() == 4);
+  ObjectiveOptions options;
+  options.store = store;
+  StudyObjective objective(small_study(2), rig, options);
+  objective.batch(line_of_points(2));
+  CHECK(*rig.calls == 8);            // all run again by this engine
+  CHECK(count_lines(journal) == 8);  // the old runs stay in the file
+  auto reopened = EvaluationStore::open(dir);
+  CHECK(reopened->loaded() == 4);
+  CHECK(reopened->stale() == 4);
   fs::remove_all(dir);
 }
 
@@ -154,7 +199,8 @@ TEST_CASE("a malformed line before the end is an error naming the file and line"
   {
     std::ofstream out(dir / "evaluations.jsonl");
     out << "not json\n";
-    out << record_to_json_line({{1, 2}, "drop", {}, {{"rebound", 1.0}}, 0.0}) << "\n";
+    out << record_to_json_line({{1, 2}, demcal::dem::kResultsRevision, "drop", {}, {{"rebound", 1.0}}, 0.0})
+        << "\n";
   }
   try {
     EvaluationStore store(dir);

@@ -1,0 +1,14 @@
+#pragma once
+// The revision of the numbers the engine gives. It goes up with every change that alters what a rig
+// run yields for the same config and seed (a change of physics or of the order of its sums), and stays
+// when a change leaves every bit as it was. A study's journal records it with each run, and a resumed
+// study reuses only runs of the present revision: a run of another engine is not the run it asks for.
+//
+// 1: every journal written before the revision was recorded.
+// 2: the forces after a change from outside (first step, set_pose, add_body, remove_bodies) no longer
+//    wind the contact springs on by an extra step.
+namespace demcal::dem {
+
+inline constexpr int kResultsRevision = 2;
+
+}  // namespace demcal::dem
