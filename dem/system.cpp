@@ -588,7 +588,7 @@ struct System::Impl {
       // No candidate wall, or near one without touching it (most candidates): nothing to add, only
       // stale histories to clear, and those only if the body touched a wall last time (its slots lie
       // hundreds of bytes apart, so a look at each would cost a cache miss per body and step).
-      if (s.b_wall_contacts_[i] != 0) clear_wall_slots(s, m0, m1);
+      if (s.b_wall_contacts_[i] != 0) clear_wall_slots(s, i);
       s.b_wall_contacts_[i] = 0;
       return;
     }
@@ -598,7 +598,7 @@ struct System::Impl {
     const Vec3 wi = s.omega_[i];
     size_t next = 0;
     for (int m = m0; m < m1; ++m) {
-      WallSlot* slots = &s.wall_slots_[static_cast<size_t>(m) * kWallSlots];
+      WallSlot* slots = &s.wall_slots_[static_cast<size_t>(s.b_wall_slot_[i] + (m - m0) * kWallSlots)];
       // Used slots are packed from the front: only those hold histories to carry over.
       int old_used = 0;
       while (old_used < kWallSlots && slots[old_used].wall >= 0) ++old_used;
@@ -716,14 +716,12 @@ struct System::Impl {
     return d2;
   }
 
-  // Empties the wall slots of members [m0, m1). Used slots are packed from the front of each member's
+  // Empties the wall slots of body i's members. Used slots are packed from the front of each member's
   // block, so an unused first slot means the whole block is already empty.
-  DEMCAL_ALWAYS_INLINE static void clear_wall_slots(System& s, int m0, int m1) {
-    for (int m = m0; m < m1; ++m) {
-      WallSlot* slots = &s.wall_slots_[static_cast<size_t>(m) * kWallSlots];
-      if (slots[0].wall < 0) continue;
-      std::fill(slots, slots + kWallSlots, WallSlot{});
-    }
+  DEMCAL_ALWAYS_INLINE static void clear_wall_slots(System& s, int i) {
+    WallSlot* slots = &s.wall_slots_[static_cast<size_t>(s.b_wall_slot_[i])];
+    for (int k = 0; k < s.b_count_[i]; ++k, slots += kWallSlots)
+      if (slots[0].wall >= 0) std::fill(slots, slots + kWallSlots, WallSlot{});
   }
 
   template <class Rolling, class Cohesion>
@@ -797,6 +795,7 @@ int System::add_body(int template_id, int material, const Vec3& position, const 
   b_contacts_.push_back(0);
   b_wall_contacts_.push_back(0);
   b_wall_mask_.push_back(0);
+  b_wall_slot_.push_back(-1);  // slots from the next list build on, if it is near a wall
   for (const MemberSphere& m : t.members) {
     m_body_.push_back(id);
     m_radius_.push_back(m.radius);
@@ -805,7 +804,6 @@ int System::add_body(int template_id, int material, const Vec3& position, const 
     m_arm_.push_back(arm);
     m_pos_.push_back(position + arm);
     m_pos_at_build_.push_back(position + arm);
-    for (int k = 0; k < kWallSlots; ++k) wall_slots_.push_back(WallSlot{});
   }
   needs_rebuild_ = true;
   return id;
@@ -819,7 +817,7 @@ Vec3 System::wall_force(int w) const {
   Vec3 force = Vec3::Zero();
   for (int i = 0; i < static_cast<int>(b_wall_contacts_.size()); ++i) {
     if (b_wall_contacts_[i] == 0) continue;
-    const auto first = wall_slots_.begin() + static_cast<std::ptrdiff_t>(b_first_[i]) * kWallSlots;
+    const auto first = wall_slots_.begin() + b_wall_slot_[i];
     const auto last = first + static_cast<std::ptrdiff_t>(b_count_[i]) * kWallSlots;
     for (auto slot = first; slot != last; ++slot)
       if (slot->wall == w) force -= slot->force;
@@ -882,6 +880,7 @@ void System::remove_bodies(const std::function<bool(int)>& pred) {
   compact_b(b_symmetry_axis_);
   compact_b(b_centred_);
   compact_b(b_wall_mask_);
+  compact_b(b_wall_slot_);  // the slots stay where they are until the next list build lays them out
   const int nm = num_members();
   auto compact_m = [&](auto& v) {
     int j = 0;
@@ -896,14 +895,6 @@ void System::remove_bodies(const std::function<bool(int)>& pred) {
   compact_m(m_pos_at_build_);
   compact_m(m_arm_);
   for (auto& b : m_body_) b = body_map[b];
-  {
-    size_t j = 0;
-    for (int i = 0; i < nm; ++i)
-      if (member_map[i] >= 0)
-        for (int k = 0; k < kWallSlots; ++k)
-          wall_slots_[j++] = wall_slots_[static_cast<size_t>(i) * kWallSlots + k];
-    wall_slots_.resize(j);
-  }
   b_first_.resize(nb_new);
   for (int i = 0, first = 0; i < nb_new; ++i) {
     b_first_[i] = first;
@@ -924,6 +915,7 @@ void System::remove_bodies(const std::function<bool(int)>& pred) {
   }
   pairs_ = std::move(kept);
   pair_rolling_ = std::move(kept_rolling);
+  bodies_removed_ = true;  // the next list build lays the wall slots out anew, without the removed
   needs_rebuild_ = true;
 }
 
@@ -1173,6 +1165,7 @@ void System::sort_bodies() {
   permute(b_symmetry_axis_, order);
   permute(b_centred_, order);
   permute(b_wall_mask_, order);
+  permute(b_wall_slot_, order);  // the slots stay where they are until the list build lays them out
   for (int k = 0, first = 0; k < nb; ++k) {
     b_first_[k] = first;
     first += b_count_[k];
@@ -1184,12 +1177,6 @@ void System::sort_bodies() {
   permute(m_pos_, member_order);
   permute(m_pos_at_build_, member_order);
   permute(m_arm_, member_order);
-  {
-    const auto old = wall_slots_;
-    for (int m = 0; m < nm; ++m)
-      std::copy_n(old.begin() + static_cast<std::ptrdiff_t>(member_order[m]) * kWallSlots, kWallSlots,
-                  wall_slots_.begin() + static_cast<std::ptrdiff_t>(m) * kWallSlots);
-  }
   // Pairs keep body(a) < body(b): a pair whose bodies swapped order swaps its members, and its history,
   // which is a's relative to b's, changes sign.
   for (size_t k = 0; k < pairs_.size(); ++k) {
@@ -1289,6 +1276,7 @@ void System::build_force_blocks() {
 }
 
 void System::rebuild() {
+  const std::int64_t sorts_before = sorts_;
   if (settings_.sort_every > 0 &&
       (last_sort_step_ < 0 || step_count_ - last_sort_step_ >= settings_.sort_every))
     sort_bodies();
@@ -1487,10 +1475,50 @@ void System::rebuild() {
       b_wall_mask_[i] = mask;
     }
   });
+  lay_out_wall_slots(sorts_ != sorts_before || bodies_removed_);
+  bodies_removed_ = false;
   build_force_blocks();  // after the wall candidates, which weigh in the blocks' shares
   m_pos_at_build_ = m_pos_;
   wall_moved_ = 0;
   needs_rebuild_ = false;
+}
+
+void System::lay_out_wall_slots(bool bodies_moved_in_storage) {
+  const auto candidate = [&](int i) { return b_wall_mask_[i] != 0 || b_wall_contacts_[i] != 0; };
+  const int nb = num_bodies();
+  std::size_t needed = 0;
+  for (int i = 0; i < nb; ++i)
+    if (candidate(i)) needed += static_cast<std::size_t>(b_count_[i]) * kWallSlots;
+  // Between re-sorts the table only grows: a new candidate gets a block at the end, and a body that
+  // left keeps its (empty) block for when it comes back. Laying the table out anew in body order costs
+  // a copy of every candidate's slots, which at a list build every few dozen steps of a clump heap
+  // would cost more than it saves; it is done when the bodies were re-sorted, or when the blocks of
+  // bodies gone from the walls make up more than half the table.
+  if (!bodies_moved_in_storage && wall_slots_.size() <= 2 * needed + 64 * kWallSlots) {
+    for (int i = 0; i < nb; ++i)
+      if (b_wall_slot_[i] < 0 && candidate(i)) {
+        b_wall_slot_[i] = static_cast<int>(wall_slots_.size());
+        wall_slots_.resize(wall_slots_.size() + static_cast<std::size_t>(b_count_[i]) * kWallSlots);
+      }
+    return;
+  }
+  std::vector<WallSlot>& next = wall_slots_next_;
+  next.clear();
+  next.reserve(needed);
+  for (int i = 0; i < nb; ++i) {
+    const int old = b_wall_slot_[i];
+    if (!candidate(i)) {  // far from every wall, touching none: its slots are empty
+      b_wall_slot_[i] = -1;
+      continue;
+    }
+    const auto n = static_cast<std::ptrdiff_t>(b_count_[i]) * kWallSlots;
+    b_wall_slot_[i] = static_cast<int>(next.size());
+    if (old >= 0)
+      next.insert(next.end(), wall_slots_.begin() + old, wall_slots_.begin() + old + n);
+    else
+      next.resize(next.size() + static_cast<std::size_t>(n));
+  }
+  std::swap(wall_slots_, next);
 }
 
 // Moves the block boundaries if the threads' timed blocks have drifted apart since the last balance

@@ -301,9 +301,19 @@ class System {
     ContactHistory history;
     Vec3 force{0, 0, 0};
   };
-  // num_members * kWallSlots; a body with no wall contact in the last evaluation (b_wall_contacts_
-  // zero) has all its members' slots empty.
-  std::vector<WallSlot> wall_slots_;
+  // kWallSlots per member of each body that has been a wall candidate at a list build since the last
+  // re-sort (b_wall_mask_ or b_wall_contacts_ nonzero), from b_wall_slot_[body] on, laid out in body
+  // order at each re-sort: the steps then walk them nearly in storage order, and the table holds only
+  // the bodies near a wall (one slot block per member of every body spanned megabytes, and its first
+  // load was a cache miss per body and step). Other bodies have no slots (b_wall_slot_ -1) and cannot
+  // touch a wall before the next build. A body with no wall contact in the last evaluation has all its
+  // slots empty.
+  std::vector<WallSlot> wall_slots_, wall_slots_next_;
+  std::vector<int> b_wall_slot_;
+  // At a list build, after b_wall_mask_: slots for the bodies that became wall candidates, and the
+  // whole table anew in body order after a re-sort or a removal.
+  void lay_out_wall_slots(bool bodies_moved_in_storage);
+  bool bodies_removed_ = false;
   std::vector<std::uint64_t> b_wall_mask_;  // candidate walls per body
   std::vector<double> wall_extent_;
   double wall_moved_ = 0;
