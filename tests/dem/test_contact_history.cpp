@@ -1,6 +1,7 @@
-// The elastic-plastic rolling spring between two spheres, through the whole engine: its moment is
-// contact history, and it must survive the neighbour-list builds and re-sorts that happen while the
-// contact lasts.
+// Contact springs through the whole engine: the elastic-plastic rolling spring between two spheres and
+// the tangential spring of a sphere held on the floor by static friction are contact history, and they
+// must survive the neighbour-list builds, re-sorts and wall-slot layouts that happen while the contact
+// lasts.
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -110,4 +111,80 @@ TEST_CASE("an elastic-plastic rolling spring holds a torque below its limit acro
   CHECK(posed.rebuilds > undisturbed.rebuilds + 70);
   CHECK(posed.max_angle == Approx(undisturbed.max_angle).epsilon(1e-6));
   CHECK(posed.final_angle == Approx(undisturbed.final_angle).margin(1e-6 * undisturbed.max_angle));
+}
+
+namespace {
+
+struct HeldSphere {
+  double shift = 0;  // how far the held sphere's contact point has moved along x
+  std::int64_t sorts = 0;
+};
+
+// A sphere on the floor pushed along x by `push` at its centre, with the torque that cancels the push's
+// turning about the contact (so that only the floor's static friction holds it; rolling resistance
+// keeps it from rolling off in the free rolling mode). It starts at the overlap of its weight.
+// With `passers`, a file of six spheres rolls along the floor past it at 1 m/s, 5 mm to the side: they
+// never touch it, but each one that passes changes the bodies' storage order, so the engine re-sorts
+// them and lays the wall slots out anew while the held sphere's floor contact lasts.
+HeldSphere hold_on_floor(double push, double start_overlap, bool passers, int steps) {
+  PairProperties p;
+  p.restitution = 0.3;
+  p.static_friction = 0.5;
+  p.rolling_friction = 0.05;
+  SystemSettings st;
+  st.sort_every = 1;
+  System s(stem_steel_table(p), st);
+  add_floor(s);
+  const int ball = s.add_template(sphere_template(kRadius, stem_material().density));
+  const int held = s.add_body(ball, 0, Vec3(0, 0, kRadius - start_overlap));
+  if (passers)
+    for (int k = 0; k < 6; ++k)
+      s.add_body(ball, 0, Vec3(-0.005 - 0.004 * k, 0.005, kRadius), Quat::Identity(), Vec3(1, 0, 0),
+                 Vec3(0, 1.0 / kRadius, 0));
+  struct Push : BodyForceField {
+    double f;
+    int body;
+    void apply(int b, const System&, Vec3& force, Vec3& torque) const override {
+      if (b != body) return;
+      force.x() += f;
+      torque.y() -= f * kRadius;
+    }
+  };
+  auto field = std::make_shared<Push>();
+  field->f = push;
+  field->body = held;
+  s.add_force_field(field);
+  s.step(steps);
+  // The centre moves by the contact point's shift plus R times the turn about y (the free rolling mode,
+  // which the rolling resistance only brakes).
+  const Quat& q = s.orientation(held);
+  const double turn = 2.0 * std::atan2(q.y(), q.w());
+  return {s.position(held).x() - kRadius * turn, s.spatial_sorts()};
+}
+
+}  // namespace
+
+TEST_CASE("static friction on a wall holds a sphere across re-sorts and wall-slot layouts",
+          "[dem][friction][history]") {
+  // Half the friction limit on the floor: the tangential spring k_t = 8 G* sqrt(R delta) stretches to
+  // F / k_t and holds there; its swing about that, undamped by the spring, is damped by the contact.
+  const double weight = stem_material().density * 4.0 / 3.0 * kPi * std::pow(kRadius, 3) * 9.81;
+  const double push = 0.25 * weight;
+  Material a = stem_material(), b = steel_material();
+  a.complete_elastic_constants();
+  b.complete_elastic_constants();
+  const double g_eff =
+      1.0 / ((2 - a.poisson_ratio) / a.shear_modulus + (2 - b.poisson_ratio) / b.shear_modulus);
+  const double e_eff = 1.0 / ((1 - a.poisson_ratio * a.poisson_ratio) / a.youngs_modulus +
+                              (1 - b.poisson_ratio * b.poisson_ratio) / b.youngs_modulus);
+  const double overlap = std::pow(weight / (4.0 / 3.0 * e_eff * std::sqrt(kRadius)), 2.0 / 3.0);
+  const double stretch = push / (8.0 * g_eff * std::sqrt(kRadius * overlap));
+  const HeldSphere alone = hold_on_floor(push, overlap, false, 6000);
+  const HeldSphere passed = hold_on_floor(push, overlap, true, 6000);
+  INFO("shift " << alone.shift << " m, spring stretch " << stretch << " m");
+  CHECK(alone.shift == Approx(stretch).epsilon(0.05));
+  // The passing sphere changes the storage order of the bodies many times; the held sphere's contact
+  // is its own, so it moves by the same bits (a history lost or misplaced would let it slip).
+  CHECK(passed.sorts > alone.sorts + 5);
+  CHECK(passed.shift == alone.shift);
 }
