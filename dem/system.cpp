@@ -318,6 +318,10 @@ struct System::Impl {
   // The computed lanes back into the pairs' histories and their sides, in lane order (pair order).
   template <class Rolling, bool Accumulate, class Batch>
   static void unstage(System& s, Batch& b) {
+    if constexpr (Accumulate) {
+      unstage_into_sums<Rolling>(s, b);
+      return;
+    }
     for (int l = 0; l < b.count; ++l) {
       Pair& pr = s.pairs_[b.pair[l]];
       pr.history.shear = Vec3(b.shx[l], b.shy[l], b.shz[l]);
@@ -330,6 +334,35 @@ struct System::Impl {
           PairSide{force, Vec3(b.tax[l], b.tay[l], b.taz[l]), Vec3(b.rax[l], b.ray[l], b.raz[l])},
           PairSide{-force, Vec3(b.tbx[l], b.tby[l], b.tbz[l]), Vec3(b.rbx[l], b.rby[l], b.rbz[l])});
     }
+    b.count = 0;
+  }
+
+  // unstage into the bodies' sums. The lanes come in pair order, so body a runs in streaks (a body's
+  // pairs as body a lie together): its sum stays in registers for the streak instead of being loaded and
+  // stored once per contact, each add waiting on the store before it. Body b is never the streak's body
+  // (b > a, and a only grows), so the adds are the same as one by one, in the same order.
+  template <class Rolling, class Batch>
+  DEMCAL_ALWAYS_INLINE static void unstage_into_sums(System& s, Batch& b) {
+    int streak = -1;
+    BodySums sums_a;
+    for (int l = 0; l < b.count; ++l) {
+      Pair& pr = s.pairs_[b.pair[l]];
+      pr.history.shear = Vec3(b.shx[l], b.shy[l], b.shz[l]);
+      if constexpr (std::is_same_v<Rolling, ElasticPlasticRolling>)
+        s.pair_rolling_[b.pair[l]] = Vec3(b.rtx[l], b.rty[l], b.rtz[l]);
+      pr.history.impact_speed = b.impact[l];
+      if (pr.body_a != streak) {
+        if (streak >= 0) s.body_sums_[streak] = sums_a;
+        streak = pr.body_a;
+        sums_a = s.body_sums_[streak];
+      }
+      const Vec3 force(b.fx[l], b.fy[l], b.fz[l]);
+      add_side(sums_a,
+               PairSide{force, Vec3(b.tax[l], b.tay[l], b.taz[l]), Vec3(b.rax[l], b.ray[l], b.raz[l])});
+      add_side(s.body_sums_[pr.body_b],
+               PairSide{-force, Vec3(b.tbx[l], b.tby[l], b.tbz[l]), Vec3(b.rbx[l], b.rby[l], b.rbz[l])});
+    }
+    if (streak >= 0) s.body_sums_[streak] = sums_a;
     b.count = 0;
   }
 
