@@ -583,7 +583,7 @@ struct System::Impl {
     const int nm = s.materials_.size();
     const Impl& impl = *s.impl_;
     auto damping = [&impl](double e) { return impl.damping_of(e); };
-    const double dt = s.dt_;
+    const double dt = s.spring_dt_;
     const RollingArm arm_mode = s.settings_.rolling_arm;
     auto& hits = scratch.hits;
     auto& touches = scratch.touches;
@@ -695,7 +695,7 @@ struct System::Impl {
   // displacement since the last list build (0 without the advance).
   template <class Law>
   static double forces(System& s, double advance_h) {
-    const PairContext cx{&s, s.materials_.size(), s.dt_, s.settings_.rolling_arm};
+    const PairContext cx{&s, s.materials_.size(), s.spring_dt_, s.settings_.rolling_arm};
     const int nw = s.num_walls();
     const int ncross = static_cast<int>(s.cross_groups_.size());
     const int nblocks = static_cast<int>(s.block_body_.size()) - 1;
@@ -1071,6 +1071,7 @@ void System::initialize() {
       throw SimulationError("cannot choose a time step: the system has no bodies or templates");
     dt_ = settings_.rayleigh_fraction * tr;
   }
+  spring_dt_ = dt_;
   skin_ = skin();
   initialized_ = true;
   needs_rebuild_ = true;
@@ -1594,15 +1595,15 @@ void System::for_each_body_by_block(BodyFunction&& f) {
 }
 
 // The forces of the state as it stands, for the opening half kick after a change made from outside
-// (the first step, set_pose, add_body, remove_bodies). No time passes in this evaluation, so it is made
-// with a zero step: the contact springs (tangential and rolling) give the force of their present
-// extension and are not wound on. Wound with a full step, every contact would take an extra step's slip
-// each time the caller touched the state, and the kick would use a force the state does not have.
+// (the first step, set_pose, add_body, remove_bodies). No time passes in this evaluation, so the contact
+// springs (tangential and rolling) are wound over a zero step: they give the force of their present
+// extension and are not wound on (dt() and the force fields still see the step). Wound with a full step,
+// every contact would take an extra step's slip each time the caller touched the state, and the kick would
+// use a force the state does not have.
 void System::forces_at_rest_in_time() {
-  const double h = dt_;
-  dt_ = 0;
+  spring_dt_ = 0;
   compute_forces();
-  dt_ = h;
+  spring_dt_ = dt_;
 }
 
 void System::compute_forces(bool kinematics_ready) {

@@ -323,6 +323,9 @@ class System {
   std::unique_ptr<Impl> impl_;
 
   double dt_ = 0, time_ = 0, skin_ = 0;
+  // The time over which a force evaluation winds the contact springs: dt_, and zero in the evaluation
+  // after a change from outside (forces_at_rest_in_time), where no time passes.
+  double spring_dt_ = 0;
   std::int64_t step_count_ = 0, rebuilds_ = 0, sorts_ = 0;
   std::int64_t last_sort_step_ = -1;  // -1: never sorted
   bool initialized_ = false, needs_rebuild_ = true;
