@@ -109,6 +109,15 @@ void symmetric_top_rotation(Quat& q, const Vec3& angmom_world, const Vec3& inv_i
   q.normalize();
 }
 
+// v[k] = old v[from[k]]. A vector not of from's size is left alone: per-body arrays not sized yet
+// (kinematics before the first step), per-pair arrays a law does not keep (pair rolling moments).
+template <class V>
+void permute(V& v, const std::vector<int>& from) {
+  if (v.size() != from.size()) return;
+  const V old = v;
+  for (size_t k = 0; k < from.size(); ++k) v[k] = old[from[k]];
+}
+
 // I^-1 v in the world frame for a body with rotation matrix r and inverse principal inertia `inv_inertia`.
 DEMCAL_ALWAYS_INLINE inline Vec3 world_inverse_inertia_times(const Mat3& r, const Vec3& inv_inertia,
                                                              const Vec3& v) {
@@ -204,13 +213,7 @@ struct System::Impl {
     pr.history.shear = history.shear;
     pr.history.impact_speed = history.impact_speed;
     if (s.rolling_history_) ms.pair_rolling_[p] = history.rolling_torque;
-    if constexpr (Accumulate) {
-      add_side(ms.body_sums_[pr.body_a], side_a);
-      add_side(ms.body_sums_[pr.body_b], side_b);
-    } else {
-      ms.pair_side_[2 * static_cast<size_t>(p)] = side_a;
-      ms.pair_side_[2 * static_cast<size_t>(p) + 1] = side_b;
-    }
+    put_sides<Accumulate>(ms, p, side_a, side_b);
   }
 
   // The geometry of the pairs [p0, p1) of one body pair (pair_geometry_, pair_touch_) and the normal
@@ -315,6 +318,28 @@ struct System::Impl {
     b.impact[l] = h.impact_speed;
   }
 
+  // Lane l's history back into its pair, which it returns.
+  template <class Rolling, class Batch>
+  DEMCAL_ALWAYS_INLINE static Pair& store_history(System& s, const Batch& b, int l) {
+    Pair& pr = s.pairs_[b.pair[l]];
+    pr.history.shear = Vec3(b.shx[l], b.shy[l], b.shz[l]);
+    if constexpr (std::is_same_v<Rolling, ElasticPlasticRolling>)
+      s.pair_rolling_[b.pair[l]] = Vec3(b.rtx[l], b.rty[l], b.rtz[l]);
+    pr.history.impact_speed = b.impact[l];
+    return pr;
+  }
+  // What lane l adds to body a and to body b.
+  template <class Batch>
+  DEMCAL_ALWAYS_INLINE static PairSide side_a(const Batch& b, int l) {
+    return PairSide{Vec3(b.fx[l], b.fy[l], b.fz[l]), Vec3(b.tax[l], b.tay[l], b.taz[l]),
+                    Vec3(b.rax[l], b.ray[l], b.raz[l])};
+  }
+  template <class Batch>
+  DEMCAL_ALWAYS_INLINE static PairSide side_b(const Batch& b, int l) {
+    return PairSide{-Vec3(b.fx[l], b.fy[l], b.fz[l]), Vec3(b.tbx[l], b.tby[l], b.tbz[l]),
+                    Vec3(b.rbx[l], b.rby[l], b.rbz[l])};
+  }
+
   // The computed lanes back into the pairs' histories and their sides, in lane order (pair order).
   template <class Rolling, bool Accumulate, class Batch>
   static void unstage(System& s, Batch& b) {
@@ -323,16 +348,8 @@ struct System::Impl {
       return;
     }
     for (int l = 0; l < b.count; ++l) {
-      Pair& pr = s.pairs_[b.pair[l]];
-      pr.history.shear = Vec3(b.shx[l], b.shy[l], b.shz[l]);
-      if constexpr (std::is_same_v<Rolling, ElasticPlasticRolling>)
-        s.pair_rolling_[b.pair[l]] = Vec3(b.rtx[l], b.rty[l], b.rtz[l]);
-      pr.history.impact_speed = b.impact[l];
-      const Vec3 force(b.fx[l], b.fy[l], b.fz[l]);
-      put_sides<Accumulate>(
-          s, b.pair[l],
-          PairSide{force, Vec3(b.tax[l], b.tay[l], b.taz[l]), Vec3(b.rax[l], b.ray[l], b.raz[l])},
-          PairSide{-force, Vec3(b.tbx[l], b.tby[l], b.tbz[l]), Vec3(b.rbx[l], b.rby[l], b.rbz[l])});
+      store_history<Rolling>(s, b, l);
+      put_sides<false>(s, b.pair[l], side_a(b, l), side_b(b, l));
     }
     b.count = 0;
   }
@@ -346,21 +363,14 @@ struct System::Impl {
     int streak = -1;
     BodySums sums_a;
     for (int l = 0; l < b.count; ++l) {
-      Pair& pr = s.pairs_[b.pair[l]];
-      pr.history.shear = Vec3(b.shx[l], b.shy[l], b.shz[l]);
-      if constexpr (std::is_same_v<Rolling, ElasticPlasticRolling>)
-        s.pair_rolling_[b.pair[l]] = Vec3(b.rtx[l], b.rty[l], b.rtz[l]);
-      pr.history.impact_speed = b.impact[l];
+      const Pair& pr = store_history<Rolling>(s, b, l);
       if (pr.body_a != streak) {
         if (streak >= 0) s.body_sums_[streak] = sums_a;
         streak = pr.body_a;
         sums_a = s.body_sums_[streak];
       }
-      const Vec3 force(b.fx[l], b.fy[l], b.fz[l]);
-      add_side(sums_a,
-               PairSide{force, Vec3(b.tax[l], b.tay[l], b.taz[l]), Vec3(b.rax[l], b.ray[l], b.raz[l])});
-      add_side(s.body_sums_[pr.body_b],
-               PairSide{-force, Vec3(b.tbx[l], b.tby[l], b.tbz[l]), Vec3(b.rbx[l], b.rby[l], b.rbz[l])});
+      add_side(sums_a, side_a(b, l));
+      add_side(s.body_sums_[pr.body_b], side_b(b, l));
     }
     if (streak >= 0) s.body_sums_[streak] = sums_a;
     b.count = 0;
@@ -1170,11 +1180,6 @@ void System::sort_bodies() {
   std::vector<int> member_map(nm);  // old member -> new member
   for (int m = 0; m < nm; ++m) member_map[member_order[m]] = m;
 
-  auto permute = [](auto& v, const std::vector<int>& from) {
-    if (v.size() != from.size()) return;  // not sized yet (kinematics before the first step)
-    auto old = v;
-    for (size_t k = 0; k < from.size(); ++k) v[k] = old[from[k]];
-  };
   permute(id_, order);
   for (int k = 0; k < nb; ++k) slot_[id_[k]] = k;
   permute(pos_, order);
@@ -1438,21 +1443,11 @@ void System::rebuild() {
   // Carry contact histories over by a sorted merge with the previous list (sorted as built, unless
   // the bodies were re-sorted since).
   if (!std::is_sorted(pairs_.begin(), pairs_.end(), key_less)) {
-    if (rolling_history_) {  // the spring moments follow their pairs
-      std::vector<int> order(pairs_.size());
-      std::iota(order.begin(), order.end(), 0);
-      std::sort(order.begin(), order.end(), [&](int x, int y) { return key_less(pairs_[x], pairs_[y]); });
-      std::vector<Pair> sorted_pairs(pairs_.size());
-      std::vector<Vec3> sorted_rolling(pairs_.size());
-      for (size_t k = 0; k < order.size(); ++k) {
-        sorted_pairs[k] = pairs_[order[k]];
-        sorted_rolling[k] = pair_rolling_[order[k]];
-      }
-      pairs_ = std::move(sorted_pairs);
-      pair_rolling_ = std::move(sorted_rolling);
-    } else {
-      std::sort(pairs_.begin(), pairs_.end(), key_less);
-    }
+    std::vector<int> order(pairs_.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int x, int y) { return key_less(pairs_[x], pairs_[y]); });
+    permute(pairs_, order);
+    permute(pair_rolling_, order);  // the spring moments follow their pairs (empty for other laws)
   }
   if (rolling_history_) pair_rolling_next_.assign(fresh.size(), Vec3::Zero());
   {
