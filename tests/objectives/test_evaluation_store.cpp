@@ -3,8 +3,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <string>
 
 #include "dem/results_revision.hpp"
@@ -47,6 +47,14 @@ std::vector<Eigen::VectorXd> line_of_points(int n) {
   std::vector<Eigen::VectorXd> points;
   for (int i = 0; i < n; ++i) points.push_back(Eigen::VectorXd::Constant(1, 0.2 + 0.1 * i));
   return points;
+}
+
+// The small study's first `points` points, `replicates` runs each, journaled into dir.
+void run_into(const fs::path& dir, const CountingRig& rig, int replicates, int points) {
+  ObjectiveOptions options;
+  options.store = EvaluationStore::open(dir);
+  StudyObjective objective(small_study(replicates), rig, options);
+  objective.batch(line_of_points(points));
 }
 
 std::size_t count_lines(const fs::path& file) {
@@ -123,12 +131,7 @@ TEST_CASE("a reopened journal serves every finished run again", "[store]") {
 TEST_CASE("runs of another engine revision are kept in the journal but run again", "[store]") {
   const fs::path dir = fresh_directory("revision");
   CountingRig rig;
-  {
-    ObjectiveOptions options;
-    options.store = EvaluationStore::open(dir);
-    StudyObjective objective(small_study(2), rig, options);
-    objective.batch(line_of_points(2));
-  }
+  run_into(dir, rig, 2, 2);
   CHECK(*rig.calls == 4);
   // The same runs as an older engine wrote them: without the revision field (revision 1).
   const fs::path journal = dir / "evaluations.jsonl";
@@ -164,12 +167,7 @@ TEST_CASE("runs of another engine revision are kept in the journal but run again
 TEST_CASE("a truncated last line is dropped and the journal stays appendable", "[store]") {
   const fs::path dir = fresh_directory("truncated");
   CountingRig rig;
-  {
-    ObjectiveOptions options;
-    options.store = EvaluationStore::open(dir);
-    StudyObjective objective(small_study(2), rig, options);
-    objective.batch(line_of_points(3));
-  }
+  run_into(dir, rig, 2, 3);
   const fs::path journal = dir / "evaluations.jsonl";
   {
     std::ofstream out(journal, std::ios::app);
