@@ -149,7 +149,7 @@ class System {
   void initialize();
   void rebuild();
   void compute_forces(bool kinematics_ready = false);
-  void forces_at_rest_in_time();  // compute_forces, leaving every contact history as it was
+  void forces_at_rest_in_time();  // compute_forces with the contact springs wound over a zero step
   // Rotation matrix of body i, needed only by bodies with members off the centre or anisotropic inertia.
   DEMCAL_ALWAYS_INLINE inline Mat3 rotation_of(int i) const;
   // Angular velocity from the angular momentum, with the body's rotation matrix r.
