@@ -1376,13 +1376,17 @@ void System::rebuild() {
     const double skin = skin_;
     parallel_region(nthreads, [&] {
       const int t = omp_get_thread_num();
-      auto& out = per_thread[t];
+      // The finds go into a vector of this thread's own (the buffer of the last build, for its
+      // capacity): the threads' vectors lie side by side in per_thread, and a push_back into one there
+      // writes its end pointer into the cache line the other thread's push_backs write too.
+      std::vector<Pair> out;
+      out.swap(per_thread[t]);
       out.clear();
       // The candidates of the last member's cell and body: a clump's members lie next to each other
       // in storage and in space, so several in a row share them and the 27 cells are visited once.
       std::vector<int> candidates;
       int cached_cell = -1, cached_body = -1;
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
       for (int a = 0; a < nm; ++a) {
         const int c = cell_of[a];
         const int ba = m_body_[a];
@@ -1409,13 +1413,16 @@ void System::rebuild() {
           if ((m_pos_[a] - m_pos_[b]).squaredNorm() < reach * reach) out.push_back(make_pair(a, b));
         }
       }
+      out.swap(per_thread[t]);
+#pragma omp barrier
       // Each thread copies its own finds into place, in thread order.
 #pragma omp single
       {
         for (int k = 0; k < nthreads; ++k) offset[k + 1] = offset[k] + per_thread[k].size();
         fresh.resize(offset[nthreads]);
       }
-      std::copy(out.begin(), out.end(), fresh.begin() + static_cast<std::ptrdiff_t>(offset[t]));
+      const std::vector<Pair>& mine = per_thread[t];
+      std::copy(mine.begin(), mine.end(), fresh.begin() + static_cast<std::ptrdiff_t>(offset[t]));
     });
   }
   // Members are stored body by body, so body(a) <= body(b) whenever a < b.
