@@ -1372,19 +1372,27 @@ void System::rebuild() {
     const int nthreads = settings_.threads;
     std::vector<std::vector<Pair>>& per_thread = found_;
     per_thread.resize(static_cast<size_t>(nthreads));
+    search_candidates_.resize(static_cast<size_t>(nthreads));
+    search_finds_.resize(static_cast<size_t>(nthreads));
     std::vector<size_t> offset(static_cast<size_t>(nthreads) + 1, 0);
     const double skin = skin_;
     parallel_region(nthreads, [&] {
       const int t = omp_get_thread_num();
-      // The finds go into a vector of this thread's own (the buffer of the last build, for its
-      // capacity): the threads' vectors lie side by side in per_thread, and a push_back into one there
-      // writes its end pointer into the cache line the other thread's push_backs write too.
+      // The first thread's finds go straight into the list, the others' into a vector of each thread's
+      // own (the buffer of the last build, for its capacity), copied in after them. Not into per_thread
+      // itself: the threads' vectors lie side by side there, and a push_back into one writes its end
+      // pointer into the cache line the other threads' push_backs write too.
       std::vector<Pair> out;
-      out.swap(per_thread[t]);
+      out.swap(t == 0 ? fresh : per_thread[t]);
       out.clear();
       // The candidates of the last member's cell and body: a clump's members lie next to each other
       // in storage and in space, so several in a row share them and the 27 cells are visited once.
-      std::vector<int> candidates;
+      // Cells are numbered with x fastest, so the three cells of a row of the stencil are one run of
+      // `sorted`: nine runs per member. Candidates and finds are kept without branching on them (about
+      // half of each run are members of a's body or before it, in no order a predictor could learn).
+      std::vector<int>& candidates = search_candidates_[t];
+      std::vector<int>& finds = search_finds_[t];
+      int ncand = 0;
       int cached_cell = -1, cached_body = -1;
 #pragma omp for schedule(static) nowait
       for (int a = 0; a < nm; ++a) {
@@ -1392,37 +1400,57 @@ void System::rebuild() {
         const int ba = m_body_[a];
         if (c != cached_cell || ba != cached_body) {
           cached_cell = c, cached_body = ba;
-          candidates.clear();
+          ncand = 0;
           const long cx = c % dims[0], cy = (c / dims[0]) % dims[1], cz = c / (dims[0] * dims[1]);
+          const long x0 = std::max(0L, cx - 1), x1 = std::min(dims[0] - 1, cx + 1);
           // Members are stored body by body, so the partners of a (b > a, another body) are exactly
-          // the members from the end of a's body on; each cell lists its members in ascending order,
-          // so they are the tail of its list.
+          // the members from the end of a's body on.
           const int first_partner = b_first_[ba] + b_count_[ba];
           for (long z = std::max(0L, cz - 1); z <= std::min(dims[2] - 1, cz + 1); ++z)
-            for (long y = std::max(0L, cy - 1); y <= std::min(dims[1] - 1, cy + 1); ++y)
-              for (long x = std::max(0L, cx - 1); x <= std::min(dims[0] - 1, cx + 1); ++x) {
-                const long cc = (z * dims[1] + y) * dims[0] + x;
-                const int end = cell_start[cc + 1];
-                int k = end;
-                while (k > cell_start[cc] && sorted[k - 1] >= first_partner) --k;
-                candidates.insert(candidates.end(), sorted.begin() + k, sorted.begin() + end);
+            for (long y = std::max(0L, cy - 1); y <= std::min(dims[1] - 1, cy + 1); ++y) {
+              const long row = (z * dims[1] + y) * dims[0];
+              const int k0 = cell_start[row + x0], k1 = cell_start[row + x1 + 1];
+              if (candidates.size() < static_cast<size_t>(ncand + k1 - k0))
+                candidates.resize(2 * static_cast<size_t>(ncand + k1 - k0));
+              int* const put = candidates.data();
+              for (int k = k0; k < k1; ++k) {
+                const int b = sorted[k];
+                put[ncand] = b;
+                ncand += b >= first_partner;
               }
+            }
+          if (finds.size() < static_cast<size_t>(ncand)) finds.resize(static_cast<size_t>(ncand));
         }
-        for (const int b : candidates) {
-          const double reach = m_radius_[a] + m_radius_[b] + skin;
-          if ((m_pos_[a] - m_pos_[b]).squaredNorm() < reach * reach) out.push_back(make_pair(a, b));
+        const Vec3 pa = m_pos_[a];
+        const double ra = m_radius_[a];
+        int nfound = 0;
+        int* const found = finds.data();
+        for (int q = 0; q < ncand; ++q) {
+          const int b = candidates[q];
+          const double reach = ra + m_radius_[b] + skin;
+          found[nfound] = b;
+          nfound += (pa - m_pos_[b]).squaredNorm() < reach * reach;
         }
+        // In ascending b, the order a body's pairs are sorted in when it has one member (a sphere).
+        for (int i = 1; i < nfound; ++i)
+          for (int j = i; j > 0 && found[j - 1] > found[j]; --j) std::swap(found[j - 1], found[j]);
+        for (int i = 0; i < nfound; ++i) out.push_back(make_pair(a, found[i]));
       }
-      out.swap(per_thread[t]);
+      out.swap(t == 0 ? fresh : per_thread[t]);
+      if (nthreads > 1) {
 #pragma omp barrier
-      // Each thread copies its own finds into place, in thread order.
+        // Each further thread copies its own finds into place, in thread order.
 #pragma omp single
-      {
-        for (int k = 0; k < nthreads; ++k) offset[k + 1] = offset[k] + per_thread[k].size();
-        fresh.resize(offset[nthreads]);
+        {
+          offset[1] = fresh.size();
+          for (int k = 1; k < nthreads; ++k) offset[k + 1] = offset[k] + per_thread[k].size();
+          fresh.resize(offset[nthreads]);
+        }
+        if (t > 0) {
+          const std::vector<Pair>& mine = per_thread[t];
+          std::copy(mine.begin(), mine.end(), fresh.begin() + static_cast<std::ptrdiff_t>(offset[t]));
+        }
       }
-      const std::vector<Pair>& mine = per_thread[t];
-      std::copy(mine.begin(), mine.end(), fresh.begin() + static_cast<std::ptrdiff_t>(offset[t]));
     });
   }
   // Members are stored body by body, so body(a) <= body(b) whenever a < b.
@@ -1442,9 +1470,11 @@ void System::rebuild() {
     const int nseg = static_cast<int>(segment.size()) - 1;
     parallel_region(settings_.threads, [&] {
 #pragma omp for schedule(static)
-      for (int k = 0; k < nseg; ++k)
-        std::sort(fresh.begin() + static_cast<std::ptrdiff_t>(segment[k]),
-                  fresh.begin() + static_cast<std::ptrdiff_t>(segment[k + 1]), key_less);
+      for (int k = 0; k < nseg; ++k) {
+        const auto first = fresh.begin() + static_cast<std::ptrdiff_t>(segment[k]);
+        const auto last = fresh.begin() + static_cast<std::ptrdiff_t>(segment[k + 1]);
+        if (!std::is_sorted(first, last, key_less)) std::sort(first, last, key_less);
+      }
     });
   }
   // Carry contact histories over by a sorted merge with the previous list (sorted as built, unless

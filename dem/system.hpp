@@ -249,6 +249,8 @@ class System {
   // finds, and the cell list (cell of each member, CSR of the members by cell).
   std::vector<Pair> pairs_next_;
   std::vector<std::vector<Pair>> found_;
+  // Each thread's scratch of the neighbour search (kept for its capacity).
+  std::vector<std::vector<int>> search_candidates_, search_finds_;
   std::vector<int> cell_of_, cell_start_, cell_sorted_;
   std::vector<int> group_start_;  // pairs [group_start_[g], group_start_[g+1]) share a body pair
   // Force blocks, one per thread: block k holds bodies [block_body_[k], block_body_[k+1]) (contiguous
