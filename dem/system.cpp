@@ -1236,7 +1236,8 @@ void System::build_force_blocks() {
   const int nb = num_bodies();
   const int ng = static_cast<int>(group_start_.size()) - 1;
   const int nblocks = std::max(1, settings_.threads);
-  body_sums_.assign(static_cast<size_t>(nb), BodySums{});  // gather_body keeps them zero from here on
+  // Zero from here on: gather_body empties every sum it reads something from.
+  if (body_sums_.size() != static_cast<size_t>(nb)) body_sums_.assign(static_cast<size_t>(nb), BodySums{});
   // Block boundaries at about equal shares of the work of a step: a body's listed pairs (as body a)
   // plus its members' integration and gather, and their wall contacts where a wall is near. The shares
   // only balance the threads; the results do not depend on them.
@@ -1477,9 +1478,9 @@ void System::rebuild() {
       }
     });
   }
-  // Carry contact histories over by a sorted merge with the previous list (sorted as built, unless
-  // the bodies were re-sorted since).
-  if (!std::is_sorted(pairs_.begin(), pairs_.end(), key_less)) {
+  // Carry contact histories over by a sorted merge with the previous list (sorted as built, and kept
+  // in order by a removal of bodies; only a re-sort of the bodies, made above, can change its order).
+  if (sorts_ != sorts_before && !std::is_sorted(pairs_.begin(), pairs_.end(), key_less)) {
     std::vector<int> order(pairs_.size());
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](int x, int y) { return key_less(pairs_[x], pairs_[y]); });
@@ -1511,15 +1512,16 @@ void System::rebuild() {
   std::swap(pairs_, pairs_next_);
   std::swap(pair_rolling_, pair_rolling_next_);
   pair_side_.resize(2 * pairs_.size());
-  // Whether each pair touched in the last evaluation, as far as its carried history tells.
-  pair_touch_.resize(pairs_.size());
-  for (size_t p = 0; p < pairs_.size(); ++p) pair_touch_[p] = pairs_[p].history.impact_speed >= 0;
   pair_geometry_.resize(pairs_.size());
-  pair_stiffness_.assign(pairs_.size(), 0.0);
+  pair_stiffness_.resize(pairs_.size());  // written for each touching pair of a group before it is read
+  // Whether each pair touched in the last evaluation, as far as its carried history tells, and the
+  // groups (the pairs of one body pair).
+  pair_touch_.resize(pairs_.size());
   group_start_.clear();
   for (size_t p = 0; p < pairs_.size(); ++p) {
-    if (p == 0 || m_body_[pairs_[p].a] != m_body_[pairs_[p - 1].a] ||
-        m_body_[pairs_[p].b] != m_body_[pairs_[p - 1].b])
+    const Pair& pr = pairs_[p];
+    pair_touch_[p] = pr.history.impact_speed >= 0;
+    if (p == 0 || pr.body_a != pairs_[p - 1].body_a || pr.body_b != pairs_[p - 1].body_b)
       group_start_.push_back(static_cast<int>(p));
   }
   group_start_.push_back(static_cast<int>(pairs_.size()));
