@@ -641,7 +641,8 @@ struct System::Impl {
     const Vec3 wi = s.omega_[i];
     size_t next = 0;
     for (int m = m0; m < m1; ++m) {
-      WallSlot* slots = &s.wall_slots_[static_cast<size_t>(s.b_wall_slot_[i] + (m - m0) * kWallSlots)];
+      WallSlot* slots =
+          &s.wall_slots_[static_cast<size_t>(s.b_wall_slot_[i]) + static_cast<size_t>(m - m0) * kWallSlots];
       // Used slots are packed from the front: only those hold histories to carry over.
       int old_used = 0;
       while (old_used < kWallSlots && slots[old_used].wall >= 0) ++old_used;
