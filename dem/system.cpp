@@ -1380,12 +1380,16 @@ void System::rebuild() {
     const double skin = skin_;
     parallel_region(nthreads, [&] {
       const int t = omp_get_thread_num();
+      // The team may have fewer threads than asked for (a region inside another team gets one): the
+      // finds to gather are those of the threads that ran, never a buffer left from an earlier build.
+      const int team = omp_get_num_threads();
       // The first thread's finds go straight into the list, the others' into a vector of each thread's
       // own (the buffer of the last build, for its capacity), copied in after them. Not into per_thread
       // itself: the threads' vectors lie side by side there, and a push_back into one writes its end
       // pointer into the cache line the other threads' push_backs write too.
+      std::vector<Pair>& home = t == 0 ? fresh : per_thread[t];
       std::vector<Pair> out;
-      out.swap(t == 0 ? fresh : per_thread[t]);
+      out.swap(home);
       out.clear();
       // The candidates of the last member's cell and body: a clump's members lie next to each other
       // in storage and in space, so several in a row share them and the 27 cells are visited once.
@@ -1434,19 +1438,18 @@ void System::rebuild() {
           nfound += (pa - m_pos_[b]).squaredNorm() < reach * reach;
         }
         // In ascending b, the order a body's pairs are sorted in when it has one member (a sphere).
-        for (int i = 1; i < nfound; ++i)
-          for (int j = i; j > 0 && found[j - 1] > found[j]; --j) std::swap(found[j - 1], found[j]);
+        std::sort(found, found + nfound);
         for (int i = 0; i < nfound; ++i) out.push_back(make_pair(a, found[i]));
       }
-      out.swap(t == 0 ? fresh : per_thread[t]);
-      if (nthreads > 1) {
+      out.swap(home);
+      if (team > 1) {
 #pragma omp barrier
         // Each further thread copies its own finds into place, in thread order.
 #pragma omp single
         {
           offset[1] = fresh.size();
-          for (int k = 1; k < nthreads; ++k) offset[k + 1] = offset[k] + per_thread[k].size();
-          fresh.resize(offset[nthreads]);
+          for (int k = 1; k < team; ++k) offset[k + 1] = offset[k] + per_thread[k].size();
+          fresh.resize(offset[team]);
         }
         if (t > 0) {
           const std::vector<Pair>& mine = per_thread[t];

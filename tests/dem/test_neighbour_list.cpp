@@ -91,3 +91,25 @@ TEST_CASE("a list build finds every member pair within the skin's reach, once", 
     CHECK(s->kinetic_energy() == 0.0);  // nothing touched, nothing moved
   }
 }
+
+TEST_CASE("a two-thread system stepped inside another team lists the same pairs", "[engine][neighbours]") {
+  // Inside an active team a nested region gets one thread (nesting is off by default), fewer than the
+  // system's two: the search must not count on the threads it asked for.
+  auto alone = loose_mix(2);
+  alone->step(1);
+  auto nested = loose_mix(2);
+  nested->step(1);  // a first list build with both threads, so that a second one finds earlier finds
+  for (int b = 0; b < nested->num_bodies(); ++b) nested->set_velocity(b, Vec3::Zero());
+  std::size_t listed = 0;
+#pragma omp parallel num_threads(2)
+  {
+#pragma omp single
+    {
+      nested->set_pose(0, nested->position(0), nested->orientation(0));  // asks for a new list
+      nested->step(1);
+      listed = nested->pair_list_size();
+    }
+  }
+  CHECK(listed == alone->pair_list_size());
+  CHECK(listed == static_cast<std::size_t>(pairs_within_reach(*nested)));
+}
