@@ -67,7 +67,7 @@ class EvaluationStore {
 
   std::size_t size() const;
   std::size_t loaded() const { return loaded_; }  // records read from the journal on open
-  std::size_t stale() const { return stale_; }    // of those, runs of another engine revision
+  std::size_t stale() const { return stale_; }    // records of another engine revision, not among those
   std::size_t hits() const;
   std::size_t new_runs() const;
   bool dropped_truncated_line() const { return dropped_truncated_line_; }
