@@ -8,15 +8,13 @@
 #include "optimizers/doe/coded_factor.hpp"
 #include "optimizers/doe/designs.hpp"
 #include "optimizers/doe/numeric_table.hpp"
+#include "tests/support/reference_files.hpp"
 
 using namespace demcal::optimizers;
 
 namespace {
 
-std::string reference_file(const std::string& name) {
-  if (const char* dir = std::getenv("DEMCAL_REFERENCE_DIR")) return std::string(dir) + "/" + name;
-  return std::string(DEMCAL_SOURCE_DIR) + "/../shared/reference/" + name;
-}
+using demcal::testing::reference_file;
 
 // Sum over runs of x_i^p x_j^q.
 double moment(const Eigen::MatrixXd& d, int i, int p, int j, int q) {

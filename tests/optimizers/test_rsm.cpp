@@ -14,15 +14,13 @@
 #include "optimizers/doe/rsm_fit.hpp"
 #include "optimizers/doe/steepest_ascent.hpp"
 #include "optimizers/doe/target_set.hpp"
+#include "tests/support/reference_files.hpp"
 
 using namespace demcal::optimizers;
 
 namespace {
 
-std::string reference_file(const std::string& name) {
-  if (const char* dir = std::getenv("DEMCAL_REFERENCE_DIR")) return std::string(dir) + "/" + name;
-  return std::string(DEMCAL_SOURCE_DIR) + "/../shared/reference/" + name;
-}
+using demcal::testing::reference_file;
 
 const std::vector<std::string> kFactors{"A", "B", "C"};
 

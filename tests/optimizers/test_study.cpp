@@ -11,6 +11,7 @@
 
 #include "experiments/config.hpp"
 #include "optimizers/study/study_loader.hpp"
+#include "tests/support/reference_files.hpp"
 #include "tests/support/temp_dir.hpp"
 
 using namespace demcal::optimizers;
@@ -18,6 +19,8 @@ using demcal::experiments::Config;
 using demcal::experiments::ConfigError;
 
 namespace {
+
+using demcal::testing::reference_file;
 
 struct TempDir : demcal::testing::TempDir {
   TempDir() : demcal::testing::TempDir("demcal-study-test") {}
@@ -106,10 +109,6 @@ std::string with(const std::string& from, const std::string& to) {
   const auto at = text.find(from);
   REQUIRE(at != std::string::npos);
   return text.replace(at, from.size(), to);
-}
-
-std::string reference_file(const std::string& name) {
-  return std::string(DEMCAL_SOURCE_DIR) + "/../shared/reference/" + name;
 }
 
 }  // namespace
