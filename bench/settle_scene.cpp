@@ -27,7 +27,7 @@ dem::Material stem() { return dem::Material{"stem", 615.0, 28.59e6, 0.0, 0.37}; 
 
 // The deck's box: floor at z = 0 and side walls at +-30 mm, all of the stem material.
 void add_box(dem::System& s, int material, double half) {
-  auto plane = [&](const char* name, Vec3 p, Vec3 n) {
+  auto plane = [&](const char* name, const Vec3& p, const Vec3& n) {
     s.add_wall(dem::Wall(name, std::make_shared<dem::PlaneGeometry>(p, n), material));
   };
   plane("floor", Vec3(0, 0, 0), Vec3(0, 0, 1));

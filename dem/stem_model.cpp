@@ -286,6 +286,7 @@ std::string_view to_string(StemResolution resolution) {
 
 std::vector<std::string_view> stem_resolution_names() {
   std::vector<std::string_view> out;
+  out.reserve(std::size(kResolutionNames));
   for (const auto& entry : kResolutionNames) out.push_back(entry.second);
   return out;
 }

@@ -796,7 +796,7 @@ struct System::Impl {
 };
 
 System::System(MaterialTable materials, SystemSettings settings)
-    : materials_(std::move(materials)), settings_(settings), impl_(std::make_unique<Impl>()) {}
+    : materials_(std::move(materials)), settings_(std::move(settings)), impl_(std::make_unique<Impl>()) {}
 
 System::~System() = default;
 
@@ -1566,7 +1566,7 @@ void System::lay_out_wall_slots(bool bodies_moved_in_storage) {
   // a copy of every candidate's slots, which at a list build every few dozen steps of a clump heap
   // would cost more than it saves; it is done when the bodies were re-sorted, or when the blocks of
   // bodies gone from the walls make up more than half the table.
-  if (!bodies_moved_in_storage && wall_slots_.size() <= 2 * needed + 64 * kWallSlots) {
+  if (!bodies_moved_in_storage && wall_slots_.size() <= 2 * needed + size_t{64} * kWallSlots) {
     for (int i = 0; i < nb; ++i)
       if (b_wall_slot_[i] < 0 && candidate(i)) {
         b_wall_slot_[i] = static_cast<int>(wall_slots_.size());

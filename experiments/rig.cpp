@@ -123,7 +123,8 @@ ReplicateSummary run_replicates(const Config& cfg, std::uint64_t seed, int repli
   parallel_for(static_cast<std::size_t>(replicates), threads, [&](std::size_t i) {
     std::exception_ptr error;
     try {
-      const Config copy = base;
+      // Its own copy: reading a config records the keys read, under a lock each run would contend for.
+      const Config copy = base;  // NOLINT(performance-unnecessary-copy-initialization)
       RunContext context;
       context.seed = summary.seeds[i];
       context.threads = 1;

@@ -109,7 +109,7 @@ SweepResult run_sweep(const Config& cfg, const SweepSettings& settings, const Sw
     throw std::invalid_argument("sweep of " + settings.key + ": replicates must be at least 1, got " +
                                 std::to_string(settings.replicates));
   if (settings.key.empty()) throw ConfigError("sweep: the key is empty (expected a dotted config key)");
-  Config base = cfg;
+  const Config& base = cfg;
   if (!base.has(settings.key))
     throw ConfigError(
         "sweep key '" + settings.key + "' is not in the config " + cfg.origin() +
@@ -117,7 +117,8 @@ SweepResult run_sweep(const Config& cfg, const SweepSettings& settings, const Sw
         "--set " +
         settings.key + "=VALUE)");
   try {
-    Config probe = base;
+    // A copy, so that this check does not count as a use of the key in the sweep's config.
+    const Config probe = base;  // NOLINT(performance-unnecessary-copy-initialization)
     probe.get_double(settings.key);
   } catch (const ConfigError& e) {
     throw ConfigError("sweep key '" + settings.key + "': expected a number in the config: " + e.what());
@@ -187,6 +188,7 @@ SweepResult run_sweep(const Config& cfg, const SweepSettings& settings, const Sw
     worker();
   } else {
     std::vector<std::thread> pool;
+    pool.reserve(static_cast<size_t>(threads));
     for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
     for (std::thread& t : pool) t.join();
   }
@@ -203,7 +205,8 @@ SweepResult run_sweep(const Config& cfg, const SweepSettings& settings, const Sw
 
   for (const auto& [name, v] : runs.front().observables) result.observables.push_back(name);
   for (int p = 0; p < points; ++p) {
-    const std::vector<RigResult> slice(runs.begin() + p * reps, runs.begin() + (p + 1) * reps);
+    const auto first = runs.begin() + static_cast<std::ptrdiff_t>(p) * reps;
+    const std::vector<RigResult> slice(first, first + reps);
     SweepPoint point;
     point.value = settings.values[p];
     point.summary = summarise(slice).at(result.observable);

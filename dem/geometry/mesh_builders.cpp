@@ -185,7 +185,7 @@ TriangleMesh rectangle_mesh(const Vec3& centre, const Vec3& normal, const Vec3& 
   const Vec3 u = in_plane.normalized();
   const Vec3 v = n.cross(u);
   MeshAssembler mesh;
-  std::vector<int> ids((segments_u + 1) * (segments_v + 1));
+  std::vector<int> ids(static_cast<size_t>(segments_u + 1) * static_cast<size_t>(segments_v + 1));
   for (int b = 0; b <= segments_v; ++b)
     for (int a = 0; a <= segments_u; ++a)
       ids[b * (segments_u + 1) + a] = mesh.vertex(centre + (-1.0 + 2.0 * a / segments_u) * half_u * u +

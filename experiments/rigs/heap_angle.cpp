@@ -96,8 +96,8 @@ HeapAngles measure_heap_angles(const std::vector<dem::Vec3>& centres, const std:
   const int along_y = s.views / 2;  // the view across azimuth 90 deg
   h.px = h.sides[0];
   h.mx = h.sides[1];
-  h.py = h.sides[2 * along_y];
-  h.my = h.sides[2 * along_y + 1];
+  h.py = h.sides[2 * static_cast<size_t>(along_y)];
+  h.my = h.sides[2 * static_cast<size_t>(along_y) + 1];
   double sum = 0;
   int n = 0;
   for (const SideAngle& side : h.sides)

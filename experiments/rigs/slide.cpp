@@ -70,7 +70,7 @@ double pitch_in_plate(const dem::System& sys, int body, const dem::Wall& plate) 
 double slip_rate(const dem::System& sys, int body, const dem::Wall& plate) {
   const Vec3 normal = plate.direction_to_world(Vec3::UnitZ());
   const Vec3 downhill = plate.direction_to_world(Vec3::UnitX());
-  const Vec3 v = sys.velocity(body), w = sys.angular_velocity(body), x = sys.position(body);
+  const Vec3 &v = sys.velocity(body), &w = sys.angular_velocity(body), &x = sys.position(body);
   double sum = 0;
   int touching = 0;
   const int m0 = sys.first_member(body);

@@ -3,13 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace demcal::optimizers {
 
 FiniteDifferenceResiduals::FiniteDifferenceResiduals(objectives::StudyObjective& objective,
                                                      FiniteDifferenceOptions options)
-    : objective_(&objective), options_(options) {
+    : objective_(&objective), options_(std::move(options)) {
   if (!(options_.step_fraction_of_range > 0.0 && options_.step_fraction_of_range <= 0.5))
     throw std::invalid_argument(
         "finite-difference step_fraction_of_range: expected a value in (0, 0.5], got " +
@@ -71,6 +72,7 @@ void FiniteDifferenceResiduals::residuals_and_jacobian(const Eigen::VectorXd& u,
     }
   }
   std::vector<Eigen::VectorXd> natural_points;
+  natural_points.reserve(points.size());
   for (const auto& p : points) natural_points.push_back(natural(p));
   if (run_limit_ > 0 && last_jacobian_.size() > 0 &&
       objective_->rig_runs() + objective_->new_runs_for(natural_points) > run_limit_) {

@@ -58,12 +58,12 @@ Eigen::MatrixXd central_composite(int factors, double alpha, int centre_points) 
   require_non_negative(centre_points, "central_composite");
   if (!(alpha > 0.0)) throw std::invalid_argument("central_composite: alpha must be > 0");
   const Eigen::MatrixXd cube = two_level_factorial(factors);
-  const Eigen::Index axial = 2 * factors;
+  const Eigen::Index axial = 2 * Eigen::Index{factors};
   Eigen::MatrixXd design = Eigen::MatrixXd::Zero(cube.rows() + axial + centre_points, factors);
   design.topRows(cube.rows()) = cube;
   for (int j = 0; j < factors; ++j) {
-    design(cube.rows() + 2 * j, j) = -alpha;
-    design(cube.rows() + 2 * j + 1, j) = alpha;
+    design(cube.rows() + 2 * Eigen::Index{j}, j) = -alpha;
+    design(cube.rows() + 2 * Eigen::Index{j} + 1, j) = alpha;
   }
   return design;
 }

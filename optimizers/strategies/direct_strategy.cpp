@@ -91,7 +91,7 @@ std::string jacobian_uncertainty(const objectives::Study& study, const Eigen::Ma
     note = "scaled by the residual variance SSR/(m - n). ";
   }
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(J_unit, Eigen::ComputeFullV);
-  const Eigen::VectorXd s = svd.singularValues();
+  const Eigen::VectorXd& s = svd.singularValues();
   Eigen::MatrixXd c = Eigen::MatrixXd::Zero(n, n);
   for (Eigen::Index k = 0; k < s.size(); ++k)
     if (s[k] > kRankTolerance * s[0])

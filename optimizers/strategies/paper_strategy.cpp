@@ -20,6 +20,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 std::vector<double> sweep_values(const SweepSettings& s) {
   const int n = static_cast<int>(std::floor((s.to - s.from) / s.step + 1e-9)) + 1;
   std::vector<double> xs;
+  xs.reserve(static_cast<size_t>(std::max(n, 0)));
   for (int i = 0; i < n; ++i) xs.push_back(std::min(s.to, s.from + i * s.step));
   return xs;
 }
@@ -199,6 +200,7 @@ StrategyResult run_paper_strategy(const StrategyContext& ctx) {
   }
   const auto path_stats = run_design(ctx, sa_settings.rig, path_points, sa_settings.observable);
   std::vector<double> responses;
+  responses.reserve(path_stats.size());
   for (const auto& s : path_stats)
     responses.push_back(std::isfinite(s.mean) ? s.mean : std::numeric_limits<double>::max());
   // An unmeasurable step takes part as infinitely far from the target and is recorded as NaN.

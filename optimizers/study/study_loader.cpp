@@ -44,7 +44,7 @@ std::vector<std::string> choice_list(const Config& cfg, const std::string& key,
 // A numeric array whose elements are read one by one, so that range errors name their line.
 std::vector<double> number_list(const Config& cfg, const std::string& key, std::size_t expected_size,
                                 const std::string& what) {
-  const auto values = cfg.get_double_array(key);
+  auto values = cfg.get_double_array(key);
   if (values.size() != expected_size)
     fail(cfg, key,
          "expected " + std::to_string(expected_size) + " numbers (" + what + "), got " +
