@@ -109,7 +109,8 @@ SweepResult run_sweep(const Config& cfg, const SweepSettings& settings, const Sw
     throw std::invalid_argument("sweep of " + settings.key + ": replicates must be at least 1, got " +
                                 std::to_string(settings.replicates));
   if (settings.key.empty()) throw ConfigError("sweep: the key is empty (expected a dotted config key)");
-  const Config& base = cfg;
+  // A copy: the keys the sweep reads are recorded in it, as in the copies its runs read, not in `cfg`.
+  const Config base = cfg;  // NOLINT(performance-unnecessary-copy-initialization)
   if (!base.has(settings.key))
     throw ConfigError(
         "sweep key '" + settings.key + "' is not in the config " + cfg.origin() +
