@@ -96,7 +96,7 @@ TEST_CASE("Box-Behnken: pairs of factors at +-1, others at 0; rotatable only for
     const int pairs = k * (k - 1) / 2;
     const Eigen::MatrixXd d = box_behnken(k, 3);
     REQUIRE(d.rows() == 4 * pairs + 3);
-    for (Eigen::Index i = 0; i < 4 * pairs; ++i) CHECK((d.row(i).array() != 0.0).count() == 2);
+    for (Eigen::Index i = 0; i < 4 * Eigen::Index{pairs}; ++i) CHECK((d.row(i).array() != 0.0).count() == 2);
     CHECK(d.bottomRows(3).norm() == 0.0);
     // Each factor sits in k-1 pairs of four runs: main-effect columns are orthogonal with equal norm.
     const Eigen::MatrixXd gram = d.transpose() * d;
