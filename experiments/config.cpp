@@ -167,14 +167,14 @@ void for_each_path(const toml::node& node, const std::string& path,
 
 // Moves any concrete node (table, array, value<T>) into `table[key]`.
 void assign(toml::table& table, const std::string& key, toml::node&& value) {
-  std::move(value).visit([&](auto&& concrete) {
-    table.insert_or_assign(key, std::forward<decltype(concrete)>(concrete));
-  });
+  std::move(value).visit(
+      [&](auto&& concrete) { table.insert_or_assign(key, std::forward<decltype(concrete)>(concrete)); });
 }
 
 void assign(toml::array& array, std::size_t index, toml::node&& value) {
-  std::move(value).visit(
-      [&](auto&& concrete) { array.replace(array.cbegin() + index, std::forward<decltype(concrete)>(concrete)); });
+  std::move(value).visit([&](auto&& concrete) {
+    array.replace(array.cbegin() + index, std::forward<decltype(concrete)>(concrete));
+  });
 }
 
 template <typename Map>

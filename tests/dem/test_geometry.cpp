@@ -430,7 +430,7 @@ TEST_CASE("builders: plate, shells, funnel; moved and merged meshes", "[geometry
   CHECK(touching > 50);
 
   const TriangleMesh shell = cylinder_shell_mesh(0.5, -1.0, 1.0, 24, 3);
-  CHECK(shell.triangle_count() == std::size_t{144});  // 24 around, 3 along, 2 per quad
+  CHECK(shell.triangle_count() == std::size_t{24} * 3 * 2);
   for (const Vec3& v : shell.vertices()) CHECK(std::hypot(v.x(), v.y()) == Approx(0.5));
   for (std::size_t t = 0; t < shell.triangle_count(); ++t) {
     const auto& tri = shell.triangles()[t];

@@ -95,7 +95,8 @@ TEST_CASE("sphere step lanes give the scalar step's bits", "[integrator][lanes]"
   CHECK(same(scalar.axis, lanes.axis));
   CHECK(same(scalar.member_pos, lanes.member_pos));
   CHECK(same_bits(scalar.spin.data(), lanes.spin.data(), n));
-  CHECK(same_bits(scalar.quat.data()->coeffs().data(), lanes.quat.data()->coeffs().data(), 4 * static_cast<size_t>(n)));
+  CHECK(same_bits(scalar.quat.data()->coeffs().data(), lanes.quat.data()->coeffs().data(),
+                  4 * static_cast<size_t>(n)));
   CHECK(stopped > 30);  // the clamp stopped spins (kind 2), so its select was taken both ways
 }
 
@@ -127,7 +128,8 @@ TEST_CASE("a sphere step without orientations moves the spheres as one with them
     CHECK(same(with.member_pos, s->member_pos));
     CHECK(same_bits(with.spin.data(), s->spin.data(), n));
     // Left as they were, where the step with orientations turned them.
-    CHECK(same_bits(start.data()->coeffs().data(), s->quat.data()->coeffs().data(), 4 * static_cast<size_t>(n)));
+    CHECK(same_bits(start.data()->coeffs().data(), s->quat.data()->coeffs().data(),
+                    4 * static_cast<size_t>(n)));
   }
   CHECK(with.quat[1].angularDistance(start[1]) > 0);
 }

@@ -2,7 +2,6 @@
 // define rotatability, checked from theory rather than from stored matrices.
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <cstdlib>
 #include <string>
 
 #include "optimizers/doe/coded_factor.hpp"

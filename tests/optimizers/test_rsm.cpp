@@ -3,7 +3,6 @@
 // choice of Table 1 and the solution set of eq. (17).
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <cstdlib>
 #include <map>
 #include <string>
 
