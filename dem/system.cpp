@@ -1332,10 +1332,29 @@ void System::rebuild() {
     lo = lo.cwiseMin(m_pos_[m]);
     hi = hi.cwiseMax(m_pos_[m]);
   }
+  // Members are stored body by body, so body(a) <= body(b) whenever a < b.
+  auto key_less = [](const Pair& x, const Pair& y) {
+    if (x.body_a != y.body_a) return x.body_a < y.body_a;
+    if (x.body_b != y.body_b) return x.body_b < y.body_b;
+    if (x.a != y.a) return x.a < y.a;
+    return x.b < y.b;
+  };
+  // The histories are carried over by a sorted merge with the previous list (sorted as built, and kept
+  // in order by a removal of bodies; only a re-sort of the bodies, made above, can change its order).
+  if (sorts_ != sorts_before && !std::is_sorted(pairs_.begin(), pairs_.end(), key_less)) {
+    std::vector<int> order(pairs_.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int x, int y) { return key_less(pairs_[x], pairs_[y]); });
+    permute(pairs_, order);
+    permute(pair_rolling_, order);  // the spring moments follow their pairs (empty for other laws)
+  }
   // The new list is built in the buffers of the last build (kept for their capacity: a list of tens of
   // thousands of pairs, built every few dozen steps, would otherwise be allocated and paged in anew).
   std::vector<Pair>& fresh = pairs_next_;
   fresh.clear();
+  group_start_.clear();
+  if (rolling_history_) pair_rolling_next_.clear();
+  const int nw = num_walls();
   if (nm > 0) {
     double cell = 2 * rmax + skin_;
     Vec3 extent = hi - lo;
@@ -1376,15 +1395,28 @@ void System::rebuild() {
     per_thread.resize(static_cast<size_t>(nthreads));
     search_candidates_.resize(static_cast<size_t>(nthreads));
     search_finds_.resize(static_cast<size_t>(nthreads));
+    found_groups_.resize(static_cast<size_t>(nthreads));
     std::vector<size_t> offset(static_cast<size_t>(nthreads) + 1, 0);
     const double skin = skin_;
+    // One pass per thread over a run of whole bodies: it finds their pairs, sorts each body's, carries
+    // their histories over and finds their groups, so that the threads meet only to place their lists
+    // one after the other. Every pair of a body starts at one of its members, and its members lie in
+    // one thread's run: the list and its groups are those of one pass over all members.
     parallel_region(nthreads, [&] {
       const int t = omp_get_thread_num();
       // The team may have fewer threads than asked for (a region inside another team gets one): the
-      // finds to gather are those of the threads that ran, never a buffer left from an earlier build.
+      // runs are cut for the threads that run, and no buffer left from an earlier build is gathered.
       const int team = omp_get_num_threads();
+      // Run k starts at the first body whose members start at or after a k-th share of the members.
+      const auto run_start = [&](int k) {
+        if (k >= team) return nm;
+        const auto share = static_cast<int>(static_cast<std::int64_t>(nm) * k / team);
+        const auto body = std::lower_bound(b_first_.begin(), b_first_.begin() + nb, share) - b_first_.begin();
+        return body < nb ? b_first_[body] : nm;
+      };
+      const int m0 = run_start(t), m1 = run_start(t + 1);
       // The first thread's finds go straight into the list, the others' into a vector of each thread's
-      // own (the buffer of the last build, for its capacity), copied in after them. Not into per_thread
+      // own (the buffer of the last build, for its capacity), merged in after them. Not into per_thread
       // itself: the threads' vectors lie side by side there, and a push_back into one writes its end
       // pointer into the cache line the other threads' push_backs write too.
       std::vector<Pair>& home = t == 0 ? fresh : per_thread[t];
@@ -1400,8 +1432,7 @@ void System::rebuild() {
       std::vector<int>& finds = search_finds_[t];
       int ncand = 0;
       int cached_cell = -1, cached_body = -1;
-#pragma omp for schedule(static) nowait
-      for (int a = 0; a < nm; ++a) {
+      for (int a = m0; a < m1; ++a) {
         const int c = cell_of[a];
         const int ba = m_body_[a];
         if (c != cached_cell || ba != cached_body) {
@@ -1441,76 +1472,65 @@ void System::rebuild() {
         std::sort(found, found + nfound);
         for (int i = 0; i < nfound; ++i) out.push_back(make_pair(a, found[i]));
       }
-      out.swap(home);
-      if (team > 1) {
-#pragma omp barrier
-        // Each further thread copies its own finds into place, in thread order.
-#pragma omp single
-        {
-          offset[1] = fresh.size();
-          for (int k = 1; k < team; ++k) offset[k + 1] = offset[k] + per_thread[k].size();
-          fresh.resize(offset[team]);
-        }
-        if (t > 0) {
-          const std::vector<Pair>& mine = per_thread[t];
-          std::copy(mine.begin(), mine.end(), fresh.begin() + static_cast<std::ptrdiff_t>(offset[t]));
-        }
-      }
-    });
-  }
-  // Members are stored body by body, so body(a) <= body(b) whenever a < b.
-  auto key_less = [](const Pair& x, const Pair& y) {
-    if (x.body_a != y.body_a) return x.body_a < y.body_a;
-    if (x.body_b != y.body_b) return x.body_b < y.body_b;
-    if (x.a != y.a) return x.a < y.a;
-    return x.b < y.b;
-  };
-  // The threads' lists are concatenated in member order (static schedule), so `fresh` is already
-  // ordered by member a and hence by body a; only each body's own pairs need sorting.
-  {
-    std::vector<size_t> segment{0};
-    for (size_t p = 1; p < fresh.size(); ++p)
-      if (fresh[p].body_a != fresh[p - 1].body_a) segment.push_back(p);
-    segment.push_back(fresh.size());
-    const int nseg = static_cast<int>(segment.size()) - 1;
-    parallel_region(settings_.threads, [&] {
-#pragma omp for schedule(static)
-      for (int k = 0; k < nseg; ++k) {
-        const auto first = fresh.begin() + static_cast<std::ptrdiff_t>(segment[k]);
-        const auto last = fresh.begin() + static_cast<std::ptrdiff_t>(segment[k + 1]);
+      // The finds are in member order, hence in body-a order; only each body's own pairs need sorting
+      // (a clump's, found member by member).
+      for (auto first = out.begin(); first != out.end();) {
+        const int body = first->body_a;
+        const auto last = std::find_if(first, out.end(), [body](const Pair& p) { return p.body_a != body; });
         if (!std::is_sorted(first, last, key_less)) std::sort(first, last, key_less);
+        first = last;
       }
-    });
-  }
-  // Carry contact histories over by a sorted merge with the previous list (sorted as built, and kept
-  // in order by a removal of bodies; only a re-sort of the bodies, made above, can change its order).
-  if (sorts_ != sorts_before && !std::is_sorted(pairs_.begin(), pairs_.end(), key_less)) {
-    std::vector<int> order(pairs_.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int x, int y) { return key_less(pairs_[x], pairs_[y]); });
-    permute(pairs_, order);
-    permute(pair_rolling_, order);  // the spring moments follow their pairs (empty for other laws)
-  }
-  if (rolling_history_) pair_rolling_next_.assign(fresh.size(), Vec3::Zero());
-  {
-    // In chunks, one per thread, each starting where its first pair falls in the previous list.
-    const std::int64_t nfresh = static_cast<std::int64_t>(fresh.size());
-    const int nchunks = std::max(1, settings_.threads);
-    parallel_region(settings_.threads, [&] {
-#pragma omp for schedule(static)
-      for (int k = 0; k < nchunks; ++k) {
-        const std::int64_t q0 = nfresh * k / nchunks, q1 = nfresh * (k + 1) / nchunks;
-        if (q0 == q1) continue;
-        auto j = std::lower_bound(pairs_.begin(), pairs_.end(), fresh[q0], key_less);
-        for (std::int64_t q = q0; q < q1; ++q) {
-          Pair& p = fresh[q];
+      out.swap(home);
+#pragma omp barrier
+#pragma omp single
+      {
+        offset[1] = fresh.size();
+        for (int k = 1; k < team; ++k) offset[k + 1] = offset[k] + per_thread[k].size();
+        fresh.resize(offset[team]);  // keeps the first thread's finds in place
+        pair_touch_.resize(offset[team]);
+        if (rolling_history_) pair_rolling_next_.assign(offset[team], Vec3::Zero());
+      }
+      // Each thread merges its finds with the previous list into place (the first one's are there).
+      {
+        const size_t q0 = offset[t], n = offset[t + 1] - q0;
+        const Pair* const src = t == 0 ? fresh.data() : per_thread[t].data();
+        Pair* const dst = fresh.data() + q0;
+        std::vector<int>& groups = found_groups_[t];
+        groups.clear();
+        auto j = n > 0 ? std::lower_bound(pairs_.begin(), pairs_.end(), src[0], key_less) : pairs_.end();
+        for (size_t q = 0; q < n; ++q) {
+          Pair p = src[q];
           while (j != pairs_.end() && key_less(*j, p)) ++j;
           if (j != pairs_.end() && j->a == p.a && j->b == p.b) {
             p.history = j->history;
-            if (rolling_history_) pair_rolling_next_[q] = pair_rolling_[j - pairs_.begin()];
+            if (rolling_history_) pair_rolling_next_[q0 + q] = pair_rolling_[j - pairs_.begin()];
           }
+          // Whether the pair touched in the last evaluation, as far as its carried history tells, and
+          // the groups (the pairs of one body pair; a run's first pair starts one, its body is new).
+          pair_touch_[q0 + q] = p.history.impact_speed >= 0;
+          if (q == 0 || p.body_a != dst[q - 1].body_a || p.body_b != dst[q - 1].body_b)
+            groups.push_back(static_cast<int>(q0 + q));
+          dst[q] = p;
         }
       }
+      // Candidate walls per body: the wall comes within the skin of the body's bounding sphere (the
+      // geometry's own query, so an infinite plane is a candidate only for bodies near it).
+      std::vector<WallHit> hits;
+#pragma omp for schedule(static)
+      for (int i = 0; i < nb; ++i) {
+        std::uint64_t mask = 0;
+        const double reach = templates_[tmpl_[i]].bounding_radius;
+        for (int w = 0; w < nw; ++w) {
+          const Wall& wall = walls_[w];
+          hits.clear();
+          wall.geometry().query(wall.to_local(pos_[i]), reach, skin_, hits);
+          if (!hits.empty()) mask |= (std::uint64_t{1} << w);
+        }
+        b_wall_mask_[i] = mask;
+      }
+#pragma omp single
+      for (int k = 0; k < team; ++k)
+        group_start_.insert(group_start_.end(), found_groups_[k].begin(), found_groups_[k].end());
     });
   }
   std::swap(pairs_, pairs_next_);
@@ -1518,35 +1538,8 @@ void System::rebuild() {
   pair_side_.resize(2 * pairs_.size());
   pair_geometry_.resize(pairs_.size());
   pair_stiffness_.resize(pairs_.size());  // written for each touching pair of a group before it is read
-  // Whether each pair touched in the last evaluation, as far as its carried history tells, and the
-  // groups (the pairs of one body pair).
   pair_touch_.resize(pairs_.size());
-  group_start_.clear();
-  for (size_t p = 0; p < pairs_.size(); ++p) {
-    const Pair& pr = pairs_[p];
-    pair_touch_[p] = pr.history.impact_speed >= 0;
-    if (p == 0 || pr.body_a != pairs_[p - 1].body_a || pr.body_b != pairs_[p - 1].body_b)
-      group_start_.push_back(static_cast<int>(p));
-  }
   group_start_.push_back(static_cast<int>(pairs_.size()));
-  // Candidate walls per body: the wall comes within the skin of the body's bounding sphere (the
-  // geometry's own query, so an infinite plane is a candidate only for bodies near it).
-  const int nw = num_walls();
-  parallel_region(settings_.threads, [&] {
-    std::vector<WallHit> hits;
-#pragma omp for schedule(static)
-    for (int i = 0; i < nb; ++i) {
-      std::uint64_t mask = 0;
-      const double reach = templates_[tmpl_[i]].bounding_radius;
-      for (int w = 0; w < nw; ++w) {
-        const Wall& wall = walls_[w];
-        hits.clear();
-        wall.geometry().query(wall.to_local(pos_[i]), reach, skin_, hits);
-        if (!hits.empty()) mask |= (std::uint64_t{1} << w);
-      }
-      b_wall_mask_[i] = mask;
-    }
-  });
   lay_out_wall_slots(sorts_ != sorts_before || bodies_removed_);
   bodies_removed_ = false;
   build_force_blocks();  // after the wall candidates, which weigh in the blocks' shares

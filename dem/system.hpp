@@ -249,6 +249,7 @@ class System {
   // finds, and the cell list (cell of each member, CSR of the members by cell).
   std::vector<Pair> pairs_next_;
   std::vector<std::vector<Pair>> found_;
+  std::vector<std::vector<int>> found_groups_;  // each thread's group starts
   // Each thread's scratch of the neighbour search (kept for its capacity).
   std::vector<std::vector<int>> search_candidates_, search_finds_;
   std::vector<int> cell_of_, cell_start_, cell_sorted_;
