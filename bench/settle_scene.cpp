@@ -130,6 +130,7 @@ nlohmann::json run_settle(const SettleOptions& o) {
   auto j = finish(s, o.steps, o.threads, wall, o.spheres);
   j["warmup_steps"] = o.warmup;
   j["pairs_listed"] = s.pair_list_size();
+  j["cross_body_pairs"] = s.cross_body_pairs();  // between two threads' force blocks at the last list build
   return j;
 }
 

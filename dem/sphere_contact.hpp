@@ -150,6 +150,7 @@ struct SphereContactBatch {
   static constexpr int kLanes = 8;
   int count = 0;      // lanes in use; the others hold earlier or zero inputs and are ignored
   int pair[kLanes];   // the caller's index of each contact
+  int side[kLanes];   // and where the caller keeps what it adds to its bodies, if it keeps it apart
   int coeff[kLanes];  // into the coefficient table
   // Inputs: centre offset a - b and its square, the pair's radii and reduced mass, the bodies' motion
   // (velocity difference a - b, angular velocities, spin axes and rates).
@@ -174,6 +175,7 @@ struct MemberContactBatch {
   static constexpr int kLanes = 8;
   int count = 0;
   int pair[kLanes];
+  int side[kLanes];
   int coeff[kLanes];
   // Inputs: the overlap (unit normal from b to a, depth, R*, sqrt(R* depth)), member b's position and
   // radius, the reduced mass times the stiffness share, the bodies' centres and motion.

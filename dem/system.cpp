@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -11,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "dem/member_placement.hpp"
 #include "dem/parallel.hpp"
@@ -124,6 +126,14 @@ DEMCAL_ALWAYS_INLINE inline Vec3 world_inverse_inertia_times(const Mat3& r, cons
   return r * (r.transpose() * v).cwiseProduct(inv_inertia);
 }
 
+// A spinning thread's hint to the core that it waits (x86's pause): the loop then neither crowds a
+// sibling hardware thread nor ends in a pipeline flush.
+inline void spin_pause() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
 }  // namespace
 
 // The contact loops, instantiated per contact-law composition.
@@ -133,6 +143,14 @@ struct System::Impl {
   using BodySums = System::BodySums;
   using Kernel = double (*)(System&, double);
   Kernel force_kernel = nullptr;
+  // The evaluation whose cross groups of block k are done, one cache line per block: the thread of
+  // block k sets it once it has computed them, and a thread whose block holds body a of one of them
+  // waits for it before it adds that group's side (see forces).
+  struct alignas(64) CrossDone {
+    std::atomic<std::int64_t> evaluation{-1};
+  };
+  std::vector<CrossDone> cross_done;
+  std::int64_t evaluation = 0;
   std::vector<double> beta_table_e, beta_table_b;  // for velocity-dependent restitution
 
   double damping_of(double e) const {
@@ -182,10 +200,11 @@ struct System::Impl {
 
   // Force of one touching pair; `share` is its stiffness share of the body-pair mass. Writes what the
   // pair adds to each of its two bodies.
-  // Accumulate: add into the bodies' sums (a group inside one block); else write pair_side_ (a cross group).
+  // Accumulate: add into the bodies' sums (a group inside one block); else write pair_side_ at `side`
+  // (a cross group).
   template <class Law, bool Accumulate>
   DEMCAL_ALWAYS_INLINE static void pair_contact(const PairContext& cx, int p, Pair& pr, const PairGeometry& g,
-                                                double share) {
+                                                double share, int side) {
     const System& s = *cx.s;
     const Impl& impl = *s.impl_;
     const auto damping_of = [&impl](double e) { return impl.damping_of(e); };
@@ -213,7 +232,7 @@ struct System::Impl {
     pr.history.shear = history.shear;
     pr.history.impact_speed = history.impact_speed;
     if (s.rolling_history_) ms.pair_rolling_[p] = history.rolling_torque;
-    put_sides<Accumulate>(ms, p, side_a, side_b);
+    put_sides<Accumulate>(ms, p, side, side_a, side_b);
   }
 
   // The geometry of the pairs [p0, p1) of one body pair (pair_geometry_, pair_touch_) and the normal
@@ -236,20 +255,21 @@ struct System::Impl {
   // simultaneous contacts between two rigid bodies each damp with their stiffness share of it, so that
   // together they damp like one contact of the summed stiffness.
   template <class Law, bool Accumulate>
-  DEMCAL_ALWAYS_INLINE static void lone_pair(const PairContext& cx, System& s, int p) {
+  DEMCAL_ALWAYS_INLINE static void lone_pair(const PairContext& cx, System& s, int p, int side) {
     PairGeometry g;
     const bool touching = pair_geometry(s, s.pairs_[p], g);
     s.pair_touch_[p] = touching;
     if (touching)
-      pair_contact<Law, Accumulate>(cx, p, s.pairs_[p], g, 1.0);
+      pair_contact<Law, Accumulate>(cx, p, s.pairs_[p], g, 1.0, side);
     else
       forget(s, p);
   }
 
   template <class Law, bool Accumulate>
-  static void pair_group(const PairContext& cx, System& s, int p0, int p1) {
+  // side0: the side slot of pair p0 (a cross group's pairs have consecutive slots).
+  static void pair_group(const PairContext& cx, System& s, int p0, int p1, int side0) {
     if (p1 - p0 == 1) {
-      lone_pair<Law, Accumulate>(cx, s, p0);
+      lone_pair<Law, Accumulate>(cx, s, p0, side0);
       return;
     }
     const double sum = group_geometry(s, p0, p1);
@@ -258,7 +278,8 @@ struct System::Impl {
         forget(s, p);
         continue;
       }
-      pair_contact<Law, Accumulate>(cx, p, s.pairs_[p], s.pair_geometry_[p], s.pair_stiffness_[p] / sum);
+      pair_contact<Law, Accumulate>(cx, p, s.pairs_[p], s.pair_geometry_[p], s.pair_stiffness_[p] / sum,
+                                    side0 + (p - p0));
     }
   }
 
@@ -282,17 +303,17 @@ struct System::Impl {
   }
 
   // What pair p adds to its bodies: into their sums (Accumulate: a group inside one block) or into
-  // pair_side_ (a cross group, read back in pair order by each body's block).
+  // pair_side_ at its cross slot `side` (a cross group, read back in pair order by each body's block).
   template <bool Accumulate>
-  DEMCAL_ALWAYS_INLINE static void put_sides(System& s, int p, const PairSide& side_a,
+  DEMCAL_ALWAYS_INLINE static void put_sides(System& s, int p, int side, const PairSide& side_a,
                                              const PairSide& side_b) {
     if constexpr (Accumulate) {
       const Pair& pr = s.pairs_[p];
       add_side(s.body_sums_[pr.body_a], side_a);
       add_side(s.body_sums_[pr.body_b], side_b);
     } else {
-      s.pair_side_[2 * static_cast<size_t>(p)] = side_a;
-      s.pair_side_[2 * static_cast<size_t>(p) + 1] = side_b;
+      s.pair_side_[2 * static_cast<size_t>(side)] = side_a;
+      s.pair_side_[2 * static_cast<size_t>(side) + 1] = side_b;
     }
   }
 
@@ -349,7 +370,7 @@ struct System::Impl {
     }
     for (int l = 0; l < b.count; ++l) {
       store_history<Rolling>(s, b, l);
-      put_sides<false>(s, b.pair[l], side_a(b, l), side_b(b, l));
+      put_sides<false>(s, b.pair[l], b.side[l], side_a(b, l), side_b(b, l));
     }
     b.count = 0;
   }
@@ -396,8 +417,8 @@ struct System::Impl {
 
   // A listed pair of plain spheres inside one block: forgotten if apart, else put in the batch.
   template <class Law, bool Accumulate>
-  DEMCAL_ALWAYS_INLINE static void batch_sphere_pair(const PairContext& cx, System& s, int p,
-                                                     SphereBatch& b) {
+  DEMCAL_ALWAYS_INLINE static void batch_sphere_pair(const PairContext& cx, System& s, int p, SphereBatch& b,
+                                                     int side = -1) {
     Pair& pr = s.pairs_[p];
     const Vec3 d = s.m_pos_[pr.a] - s.m_pos_[pr.b];
     const double d2 = d.squaredNorm();
@@ -408,6 +429,7 @@ struct System::Impl {
     // gathered when the batch is full.
     const int l = b.count;
     b.pair[l] = p;
+    if constexpr (!Accumulate) b.side[l] = side;
     b.dx[l] = d.x(), b.dy[l] = d.y(), b.dz[l] = d.z(), b.d2[l] = d2;
     b.count = l + touching;
     if (!touching & (pr.history.impact_speed >= 0)) forget(s, p);
@@ -469,9 +491,11 @@ struct System::Impl {
   // Touching member pair p with overlap g and its stiffness share into the member batch.
   template <class Law, bool Accumulate>
   DEMCAL_ALWAYS_INLINE static void batch_member_pair(const PairContext& cx, System& s, int p,
-                                                     const PairGeometry& g, double share, MemberBatch& b) {
+                                                     const PairGeometry& g, double share, MemberBatch& b,
+                                                     int side) {
     const int l = b.count++;
     b.pair[l] = p;
+    b.side[l] = side;
     b.nx[l] = g.normal.x(), b.ny[l] = g.normal.y(), b.nz[l] = g.normal.z();
     b.overlap[l] = g.overlap, b.radius_eff[l] = g.radius_eff, b.sqrt_rd[l] = g.sqrt_rd;
     b.mass_eff[l] = s.mass_eff(s.pairs_[p]) * share;
@@ -481,13 +505,14 @@ struct System::Impl {
   // pair_group for a group inside one block whose contacts go through the member batch: the
   // geometry (and, for several pairs, the stiffness shares) first, then the touching pairs in order.
   template <class Law, bool Accumulate>
-  static void batch_member_group(const PairContext& cx, System& s, int p0, int p1, MemberBatch& b) {
+  static void batch_member_group(const PairContext& cx, System& s, int p0, int p1, MemberBatch& b,
+                                 int side0 = -1) {
     if (p1 - p0 == 1) {
       PairGeometry g;
       const bool touching = pair_geometry(s, s.pairs_[p0], g);
       s.pair_touch_[p0] = touching;
       if (touching)
-        batch_member_pair<Law, Accumulate>(cx, s, p0, g, 1.0, b);
+        batch_member_pair<Law, Accumulate>(cx, s, p0, g, 1.0, b, side0);
       else
         forget(s, p0);
       return;
@@ -498,8 +523,28 @@ struct System::Impl {
         forget(s, p);
         continue;
       }
-      batch_member_pair<Law, Accumulate>(cx, s, p, s.pair_geometry_[p], s.pair_stiffness_[p] / sum, b);
+      batch_member_pair<Law, Accumulate>(cx, s, p, s.pair_geometry_[p], s.pair_stiffness_[p] / sum, b,
+                                         side0 + (p - p0));
     }
+  }
+
+  // Waits until the cross groups of the block that holds body b are done in this evaluation; `ready` is
+  // the block last waited for.
+  static void await_cross(const System& s, int body_b, std::int64_t evaluation, int& ready) {
+    const int k = static_cast<int>(std::upper_bound(s.block_body_.begin(), s.block_body_.end(), body_b) -
+                                   s.block_body_.begin()) -
+                  1;
+    if (k == ready) return;
+    // A few tens of microseconds of spinning, then yielding: with more threads than cores, the thread
+    // waited for may need this one's core.
+    for (int spins = 0; s.impl_->cross_done[k].evaluation.load(std::memory_order_acquire) != evaluation;
+         ++spins) {
+      if (spins < 1000)
+        spin_pause();
+      else
+        std::this_thread::yield();
+    }
+    ready = k;
   }
 
   // The pair sums of block k's bodies, in pair index order: the incoming cross sides, then the block's
@@ -507,15 +552,17 @@ struct System::Impl {
   // or the member batch; a batch is computed and added before a contact goes anywhere else, so the
   // order of every sum stays the pair order.
   template <class Law>
-  static void block_pairs(const PairContext& cx, System& s, int k, Batches& batches) {
+  static void block_pairs(const PairContext& cx, System& s, int k, Batches& batches,
+                          std::int64_t evaluation) {
     SphereBatch& batch = batches.spheres;
     MemberBatch& members = batches.members;
+    int ready = -1;
     // Every body's sums are zero here: gather_body empties those it read something from.
     for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
       BodySums& sums = s.body_sums_[i];
       for (int q = s.incoming_start_[i]; q < s.incoming_start_[i + 1]; ++q) {
         const int p = s.incoming_pairs_[q];
-        if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(p) + 1]);
+        if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(s.incoming_sides_[q]) + 1]);
       }
     }
     for (int g = s.block_group_[k]; g < s.block_group_[k + 1]; ++g) {
@@ -542,14 +589,16 @@ struct System::Impl {
       flush_members<Law, true>(cx, s, members);
       if (!s.group_cross_[g]) {
         if (p1 - p0 == 1)
-          lone_pair<Law, true>(cx, s, p0);
+          lone_pair<Law, true>(cx, s, p0, -1);
         else
-          pair_group<Law, true>(cx, s, p0, p1);
+          pair_group<Law, true>(cx, s, p0, p1, -1);
         continue;
       }
+      await_cross(s, s.pairs_[p0].body_b, evaluation, ready);
       BodySums& sums = s.body_sums_[s.pairs_[p0].body_a];
+      const int side0 = s.group_side_[g];
       for (int p = p0; p < p1; ++p)
-        if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(p)]);
+        if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(side0 + p - p0)]);
     }
     flush_spheres<Law, true>(cx, s, batch);
     flush_members<Law, true>(cx, s, members);
@@ -695,51 +744,60 @@ struct System::Impl {
     s.b_contacts_[i] += static_cast<int>(touches.size());
   }
 
-  // All forces of a step in one parallel region: the cross groups of all blocks, then per block (one
-  // per thread) its pair sums, gravity and fields, and its wall contacts, which need nothing of the
-  // other blocks, so a thread goes on without waiting.
+  // All forces of a step in one parallel region: per block (one per thread) the cross groups whose
+  // body b it holds, then its pair sums, gravity and fields, and its wall contacts. The only wait is
+  // for the side of a cross group that body a's block adds, and that block comes to it last.
   //
   // With advance_h > 0 each block then goes on to the next step's advance of its own bodies (the full
-  // kick, the drift, the kinematics, the members), which reads nothing of the other blocks either; the
-  // threads meet twice per step instead of three times, and a block that is light on contacts but heavy on
-  // bodies evens out with one that is the other way round. Returns the largest squared member
-  // displacement since the last list build (0 without the advance).
+  // kick, the drift, the kinematics, the members), which reads nothing of the other blocks: every
+  // cross group that reads the block's bodies is done before the block's own pass gets past it. The
+  // threads meet once per step, and a block that is light on contacts but heavy on bodies evens out
+  // with one that is the other way round. Returns the largest squared member displacement since the
+  // last list build (0 without the advance).
   template <class Law>
   static double forces(System& s, double advance_h) {
     const PairContext cx{&s, s.materials_.size(), s.spring_dt_, s.settings_.rolling_arm};
     const int nw = s.num_walls();
-    const int ncross = static_cast<int>(s.cross_groups_.size());
     const int nblocks = static_cast<int>(s.block_body_.size()) - 1;
     double d2 = 0;
     const SphereMotion motion = s.sphere_motion();
+    Impl& impl = *s.impl_;
+    if (impl.cross_done.size() != static_cast<size_t>(nblocks))
+      impl.cross_done = std::vector<CrossDone>(nblocks);
+    const std::int64_t evaluation = ++impl.evaluation;
     parallel_region(s.settings_.threads, [&] {
       WallScratch scratch(nw);
       Batches batches{};
-      // The cross groups through the same lanes as the groups inside the blocks, so that a pair gives
-      // the same bits whichever it is (the lanes and the scalar path agree only as far as Eigen's
-      // operation order is fixed, which it is in the default build, not in every build).
-#pragma omp for schedule(static) nowait
-      for (int c = 0; c < ncross; ++c) {
-        const int g = s.cross_groups_[c];
-        const int p0 = s.group_start_[g], p1 = s.group_start_[g + 1];
-        if (in_lanes<Law>(s, p0)) {
-          if (p1 - p0 == 1 && s.pairs_[p0].spheres)
-            batch_sphere_pair<Law, false>(cx, s, p0, batches.spheres);
-          else
-            batch_member_group<Law, false>(cx, s, p0, p1, batches.members);
-          continue;
+      // The blocks are dealt out k = t, t + team, ...: one each when the team has a thread per block.
+      const int t = omp_get_thread_num(), team = omp_get_num_threads();
+      auto start = nblocks > 1 ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+      // First the cross groups whose body b lies in this thread's blocks: those bodies' sums start with
+      // them, and they wait on nothing. Through the same lanes as the groups inside the blocks, so that
+      // a pair gives the same bits whichever it is (the lanes and the scalar path agree only as far as
+      // Eigen's operation order is fixed, which it is in the default build, not in every build).
+      for (int k = t; k < nblocks; k += team)
+        for (int c = s.cross_block_start_[k]; c < s.cross_block_start_[k + 1]; ++c) {
+          const int g = s.cross_by_block_[c];
+          const int p0 = s.group_start_[g], p1 = s.group_start_[g + 1];
+          const int side0 = s.group_side_[g];
+          if (in_lanes<Law>(s, p0)) {
+            if (p1 - p0 == 1 && s.pairs_[p0].spheres)
+              batch_sphere_pair<Law, false>(cx, s, p0, batches.spheres, side0);
+            else
+              batch_member_group<Law, false>(cx, s, p0, p1, batches.members, side0);
+            continue;
+          }
+          pair_group<Law, false>(cx, s, p0, p1, side0);
         }
-        pair_group<Law, false>(cx, s, p0, p1);
-      }
       flush_spheres<Law, false>(cx, s, batches.spheres);
       flush_members<Law, false>(cx, s, batches.members);
-#pragma omp barrier
+      for (int k = t; k < nblocks; k += team)
+        impl.cross_done[k].evaluation.store(evaluation, std::memory_order_release);
+      // Then the blocks. A block reaches its own cross groups (its bodies a, near the next block) last,
+      // so the thread that computed them has long finished: the threads meet once per step, at its end.
       double moved = 0;
-#pragma omp for schedule(static) nowait
-      for (int k = 0; k < nblocks; ++k) {
-        const auto start =
-            nblocks > 1 ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
-        block_pairs<Law>(cx, s, k, batches);
+      for (int k = t; k < nblocks; k += team) {
+        block_pairs<Law>(cx, s, k, batches, evaluation);
         for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
           gather_body(s, i);
           // Most bodies are far from every wall and touched none last time: nothing to do (a call
@@ -750,9 +808,11 @@ struct System::Impl {
         if (advance_h > 0)
           moved = std::max(moved,
                            s.advance_block(motion, s.block_body_[k], s.block_body_[k + 1], advance_h, true));
-        if (nblocks > 1)
-          s.block_seconds_[k] +=
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        if (nblocks > 1) {
+          const auto now = std::chrono::steady_clock::now();
+          s.block_seconds_[k] += std::chrono::duration<double>(now - start).count();
+          start = now;
+        }
       }
 #pragma omp critical(demcal_forces_moved)
       d2 = std::max(d2, moved);
@@ -1301,6 +1361,39 @@ void System::build_force_blocks() {
   std::vector<int> fill(incoming_start_.begin(), incoming_start_.end() - 1);
   for (const int h : cross_groups_)
     for (int p = group_start_[h]; p < group_start_[h + 1]; ++p) incoming_pairs_[fill[pairs_[p].body_b]++] = p;
+  // The cross groups by the block of their body b (ascending in each).
+  const auto block_of = [&](int body) {
+    return static_cast<int>(std::upper_bound(block_body_.begin(), block_body_.end(), body) -
+                            block_body_.begin()) -
+           1;
+  };
+  cross_block_start_.assign(static_cast<size_t>(nblocks) + 1, 0);
+  for (const int h : cross_groups_) ++cross_block_start_[block_of(pairs_[group_start_[h]].body_b) + 1];
+  for (int k = 0; k < nblocks; ++k) cross_block_start_[k + 1] += cross_block_start_[k];
+  cross_by_block_.resize(cross_groups_.size());
+  {
+    std::vector<int> next(cross_block_start_.begin(), cross_block_start_.end() - 1);
+    for (const int h : cross_groups_) cross_by_block_[next[block_of(pairs_[group_start_[h]].body_b)]++] = h;
+  }
+  // Their pairs' slots in pair_side_, consecutive in the order the threads compute them, so that each
+  // thread writes one dense run and a block reads its bodies' sides from a few hundred lines, not from
+  // an array as long as the list.
+  group_side_.assign(static_cast<size_t>(ng), -1);
+  int sides = 0;
+  for (const int h : cross_by_block_) {
+    group_side_[h] = sides;
+    sides += group_start_[h + 1] - group_start_[h];
+  }
+  pair_side_.resize(2 * static_cast<size_t>(sides));
+  incoming_sides_.resize(incoming_pairs_.size());
+  for (int i = 0; i < nb; ++i)
+    for (int q = incoming_start_[i]; q < incoming_start_[i + 1]; ++q) {
+      const int p = incoming_pairs_[q];
+      const int h = static_cast<int>(std::upper_bound(group_start_.begin(), group_start_.end(), p) -
+                                     group_start_.begin()) -
+                    1;
+      incoming_sides_[q] = group_side_[h] + (p - group_start_[h]);
+    }
   // Runs of lone sphere pairs with a constant restitution inside each block (the whole list of a bed of
   // spheres), which the contact loop walks pair by pair without looking at each group.
   sphere_run_end_.resize(static_cast<size_t>(ng));
@@ -1535,7 +1628,6 @@ void System::rebuild() {
   }
   std::swap(pairs_, pairs_next_);
   std::swap(pair_rolling_, pair_rolling_next_);
-  pair_side_.resize(2 * pairs_.size());
   pair_geometry_.resize(pairs_.size());
   pair_stiffness_.resize(pairs_.size());  // written for each touching pair of a group before it is read
   pair_touch_.resize(pairs_.size());
