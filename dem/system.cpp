@@ -1306,7 +1306,7 @@ void System::build_force_blocks() {
   std::vector<double> cost(static_cast<size_t>(nb));
   for (int i = 0; i < nb; ++i)
     cost[i] = b_count_[i] * (kMemberCost + (b_wall_mask_[i] != 0 ? kWallMemberCost : 0.0));
-  for (const Pair& p : pairs_) cost[p.body_a] += 1.0;
+  for (int h = 0; h < ng; ++h) cost[group_bodies_[h][0]] += group_start_[h + 1] - group_start_[h];
   // The model is only a guess at the machine (a wall contact's cost against a pair's, the cache): where
   // the threads' blocks have been timed since the last balance, each block's bodies are weighed by what
   // a unit of its modelled cost took, so that the next blocks share the measured time.
@@ -1337,7 +1337,7 @@ void System::build_force_blocks() {
     for (int k = 1; k < nblocks; ++k) {
       const double target = total * k / nblocks;
       while (i < nb && sum + 0.5 * cost[i] < target) sum += cost[i++];
-      while (g < ng && pairs_[group_start_[g]].body_a < i) ++g;
+      while (g < ng && group_bodies_[g][0] < i) ++g;
       block_body_.push_back(i);
       block_group_.push_back(g);
     }
@@ -1350,11 +1350,11 @@ void System::build_force_blocks() {
   incoming_start_.assign(static_cast<size_t>(nb) + 1, 0);
   for (int k = 0; k < nblocks; ++k)
     for (int h = block_group_[k]; h < block_group_[k + 1]; ++h) {
-      const Pair& first = pairs_[group_start_[h]];
-      if (first.body_b < block_body_[k + 1]) continue;
+      const int body_b = group_bodies_[h][1];
+      if (body_b < block_body_[k + 1]) continue;
       group_cross_[h] = 1;
       cross_groups_.push_back(h);
-      incoming_start_[first.body_b + 1] += group_start_[h + 1] - group_start_[h];
+      incoming_start_[body_b + 1] += group_start_[h + 1] - group_start_[h];
     }
   for (int i = 0; i < nb; ++i) incoming_start_[i + 1] += incoming_start_[i];
   incoming_pairs_.assign(static_cast<size_t>(incoming_start_[nb]), 0);
@@ -1368,12 +1368,12 @@ void System::build_force_blocks() {
            1;
   };
   cross_block_start_.assign(static_cast<size_t>(nblocks) + 1, 0);
-  for (const int h : cross_groups_) ++cross_block_start_[block_of(pairs_[group_start_[h]].body_b) + 1];
+  for (const int h : cross_groups_) ++cross_block_start_[block_of(group_bodies_[h][1]) + 1];
   for (int k = 0; k < nblocks; ++k) cross_block_start_[k + 1] += cross_block_start_[k];
   cross_by_block_.resize(cross_groups_.size());
   {
     std::vector<int> next(cross_block_start_.begin(), cross_block_start_.end() - 1);
-    for (const int h : cross_groups_) cross_by_block_[next[block_of(pairs_[group_start_[h]].body_b)]++] = h;
+    for (const int h : cross_groups_) cross_by_block_[next[block_of(group_bodies_[h][1])]++] = h;
   }
   // Their pairs' slots in pair_side_, consecutive in the order the threads compute them, so that each
   // thread writes one dense run and a block reads its bodies' sides from a few hundred lines, not from
@@ -1399,9 +1399,8 @@ void System::build_force_blocks() {
   sphere_run_end_.resize(static_cast<size_t>(ng));
   for (int k = 0; k < nblocks; ++k)
     for (int h = block_group_[k + 1] - 1; h >= block_group_[k]; --h) {
-      const Pair& first = pairs_[group_start_[h]];
-      const bool sphere = !group_cross_[h] && group_start_[h + 1] - group_start_[h] == 1 && first.spheres &&
-                          !(coeffs_[first.coeff].restitution_velocity_scale > 0);
+      const bool sphere =
+          !group_cross_[h] && group_start_[h + 1] - group_start_[h] == 1 && group_lane_spheres_[h];
       sphere_run_end_[h] = !sphere ? h
                            : h + 1 < block_group_[k + 1] && sphere_run_end_[h + 1] > h + 1
                                ? sphere_run_end_[h + 1]
@@ -1446,6 +1445,8 @@ void System::rebuild() {
   std::vector<Pair>& fresh = pairs_next_;
   fresh.clear();
   group_start_.clear();
+  group_bodies_.clear();
+  group_lane_spheres_.clear();
   if (rolling_history_) pair_rolling_next_.clear();
   const int nw = num_walls();
   if (nm > 0) {
@@ -1588,7 +1589,7 @@ void System::rebuild() {
         const size_t q0 = offset[t], n = offset[t + 1] - q0;
         const Pair* const src = t == 0 ? fresh.data() : per_thread[t].data();
         Pair* const dst = fresh.data() + q0;
-        std::vector<int>& groups = found_groups_[t];
+        std::vector<GroupInfo>& groups = found_groups_[t];
         groups.clear();
         auto j = n > 0 ? std::lower_bound(pairs_.begin(), pairs_.end(), src[0], key_less) : pairs_.end();
         for (size_t q = 0; q < n; ++q) {
@@ -1602,7 +1603,8 @@ void System::rebuild() {
           // the groups (the pairs of one body pair; a run's first pair starts one, its body is new).
           pair_touch_[q0 + q] = p.history.impact_speed >= 0;
           if (q == 0 || p.body_a != dst[q - 1].body_a || p.body_b != dst[q - 1].body_b)
-            groups.push_back(static_cast<int>(q0 + q));
+            groups.push_back(GroupInfo{static_cast<int>(q0 + q), p.body_a, p.body_b,
+                                       p.spheres && !(coeffs_[p.coeff].restitution_velocity_scale > 0)});
           dst[q] = p;
         }
       }
@@ -1623,7 +1625,11 @@ void System::rebuild() {
       }
 #pragma omp single
       for (int k = 0; k < team; ++k)
-        group_start_.insert(group_start_.end(), found_groups_[k].begin(), found_groups_[k].end());
+        for (const GroupInfo& info : found_groups_[k]) {
+          group_start_.push_back(info.start);
+          group_bodies_.push_back({info.body_a, info.body_b});
+          group_lane_spheres_.push_back(info.lane_spheres);
+        }
     });
   }
   std::swap(pairs_, pairs_next_);

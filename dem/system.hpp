@@ -3,6 +3,7 @@
 // with prescribed motion, and the time-step loop. Bodies are stored as structure of arrays; member
 // contacts are found with a cell list and a skin; contact forces are written per contact and gathered
 // per body in a fixed order, so results do not depend on the thread count.
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -249,11 +250,20 @@ class System {
   // finds, and the cell list (cell of each member, CSR of the members by cell).
   std::vector<Pair> pairs_next_;
   std::vector<std::vector<Pair>> found_;
-  std::vector<std::vector<int>> found_groups_;  // each thread's group starts
+  // What the force blocks need of a group, found where its first pair is built.
+  struct GroupInfo {
+    int start, body_a, body_b;
+    bool lane_spheres;  // plain spheres with a constant restitution (sphere_run_end_)
+  };
+  std::vector<std::vector<GroupInfo>> found_groups_;  // each thread's groups
   // Each thread's scratch of the neighbour search (kept for its capacity).
   std::vector<std::vector<int>> search_candidates_, search_finds_;
   std::vector<int> cell_of_, cell_start_, cell_sorted_;
   std::vector<int> group_start_;  // pairs [group_start_[g], group_start_[g+1]) share a body pair
+  // Per group, from its first pair: the two bodies and whether they are plain spheres with a constant
+  // restitution, so that drawing the force blocks reads a few bytes per group, not a pair's line.
+  std::vector<std::array<int, 2>> group_bodies_;
+  std::vector<char> group_lane_spheres_;
   // Force blocks, one per thread: block k holds bodies [block_body_[k], block_body_[k+1]) (contiguous
   // in spatial order, about equal shares of the listed pairs) and the groups whose body a is among
   // them, [block_group_[k], block_group_[k+1]). A group whose body b lies in a later block is a cross
