@@ -3,7 +3,8 @@
 # both rates, their ratio and both final states (a rate only means something if the beds agree).
 # Usage: bench/compare_liggghts.sh [THREADS...]   (default: 1 2)   Env: STEPS (30000), DECK, REPEATS (1).
 # With REPEATS > 1 the whole sequence (demcal on each thread count, then LIGGGHTS) runs that many times,
-# so that every engine sees the same drifts of a shared machine, and each rate is the median of its runs.
+# so that every engine sees the same drifts of a shared machine, and each rate is the median of its runs;
+# it also prints the median and range of the ratios taken within each round.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -37,16 +38,25 @@ ke, zcm = float(thermo[-1][2]), float(thermo[-1][3]) * 1e3
 lig_rate = statistics.median(lig_rates)
 print(f"LIGGGHTS 3.8 (1 core): {lig_rate/1e6:8.3f} M sphere-steps/s{spread(lig_rates)}  KE {ke:.3e} J  z_cm {zcm:.3f} mm")
 one = None
+one_rates = None
 for t in threads:
     runs = [json.load(open(f"{out}/demcal-{t}-{r}.json")) for r in range(repeats)]
     rates = [d["sphere_steps_per_s"] for d in runs]
     rate = statistics.median(rates)
     one = one or rate
+    one_rates = one_rates or rates
     d = runs[-1]
     same = all(x["final_com_height_mm"] == d["final_com_height_mm"] for x in runs)
     dz = 100 * (d["final_com_height_mm"] - zcm) / zcm
     print(f"demcal   ({t} thread{'s' if t != '1' else ' '}): {rate/1e6:8.3f} M sphere-steps/s{spread(rates)}  "
           f"KE {d['final_kinetic_energy_J']:.3e} J  z_cm {d['final_com_height_mm']:.3f} mm ({dz:+.2f} % vs LIGGGHTS"
           f"{'' if same else ', RUNS DIFFER'})  ratio to LIGGGHTS {rate/lig_rate:5.2f}  speed-up vs 1 thread {rate/one:4.2f}")
+    if repeats > 1:
+        # Ratios within each round, whose runs are minutes apart, follow less of the machine's drift
+        # than ratios of medians taken over all rounds.
+        def rounds(ratios):
+            return f"{statistics.median(ratios):.2f} ({min(ratios):.2f}-{max(ratios):.2f})"
+        speed_up = "" if rates is one_rates else f"  speed-up vs 1 thread {rounds([x / o for x, o in zip(rates, one_rates)])}"
+        print(f"    per round: ratio to LIGGGHTS {rounds([x / l for x, l in zip(rates, lig_rates)])}{speed_up}")
 PY
 echo "raw outputs in $out" >&2
