@@ -265,8 +265,8 @@ struct System::Impl {
       forget(s, p);
   }
 
-  template <class Law, bool Accumulate>
   // side0: the side slot of pair p0 (a cross group's pairs have consecutive slots).
+  template <class Law, bool Accumulate>
   static void pair_group(const PairContext& cx, System& s, int p0, int p1, int side0) {
     if (p1 - p0 == 1) {
       lone_pair<Law, Accumulate>(cx, s, p0, side0);
@@ -528,12 +528,17 @@ struct System::Impl {
     }
   }
 
+  // The force block that holds body i.
+  static int block_of(const System& s, int i) {
+    return static_cast<int>(std::upper_bound(s.block_body_.begin(), s.block_body_.end(), i) -
+                            s.block_body_.begin()) -
+           1;
+  }
+
   // Waits until the cross groups of the block that holds body b are done in this evaluation; `ready` is
   // the block last waited for.
   static void await_cross(const System& s, int body_b, std::int64_t evaluation, int& ready) {
-    const int k = static_cast<int>(std::upper_bound(s.block_body_.begin(), s.block_body_.end(), body_b) -
-                                   s.block_body_.begin()) -
-                  1;
+    const int k = block_of(s, body_b);
     if (k == ready) return;
     // A few tens of microseconds of spinning, then yielding: with more threads than cores, the thread
     // waited for may need this one's core.
@@ -594,8 +599,9 @@ struct System::Impl {
           pair_group<Law, true>(cx, s, p0, p1, -1);
         continue;
       }
-      await_cross(s, s.pairs_[p0].body_b, evaluation, ready);
-      BodySums& sums = s.body_sums_[s.pairs_[p0].body_a];
+      // The group's bodies from its record: its first pair's line was last written by the other thread.
+      await_cross(s, s.group_bodies_[g][1], evaluation, ready);
+      BodySums& sums = s.body_sums_[s.group_bodies_[g][0]];
       const int side0 = s.group_side_[g];
       for (int p = p0; p < p1; ++p)
         if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(side0 + p - p0)]);
@@ -1357,23 +1363,14 @@ void System::build_force_blocks() {
       incoming_start_[body_b + 1] += group_start_[h + 1] - group_start_[h];
     }
   for (int i = 0; i < nb; ++i) incoming_start_[i + 1] += incoming_start_[i];
-  incoming_pairs_.assign(static_cast<size_t>(incoming_start_[nb]), 0);
-  std::vector<int> fill(incoming_start_.begin(), incoming_start_.end() - 1);
-  for (const int h : cross_groups_)
-    for (int p = group_start_[h]; p < group_start_[h + 1]; ++p) incoming_pairs_[fill[pairs_[p].body_b]++] = p;
   // The cross groups by the block of their body b (ascending in each).
-  const auto block_of = [&](int body) {
-    return static_cast<int>(std::upper_bound(block_body_.begin(), block_body_.end(), body) -
-                            block_body_.begin()) -
-           1;
-  };
   cross_block_start_.assign(static_cast<size_t>(nblocks) + 1, 0);
-  for (const int h : cross_groups_) ++cross_block_start_[block_of(group_bodies_[h][1]) + 1];
+  for (const int h : cross_groups_) ++cross_block_start_[Impl::block_of(*this, group_bodies_[h][1]) + 1];
   for (int k = 0; k < nblocks; ++k) cross_block_start_[k + 1] += cross_block_start_[k];
   cross_by_block_.resize(cross_groups_.size());
   {
     std::vector<int> next(cross_block_start_.begin(), cross_block_start_.end() - 1);
-    for (const int h : cross_groups_) cross_by_block_[next[block_of(group_bodies_[h][1])]++] = h;
+    for (const int h : cross_groups_) cross_by_block_[next[Impl::block_of(*this, group_bodies_[h][1])]++] = h;
   }
   // Their pairs' slots in pair_side_, consecutive in the order the threads compute them, so that each
   // thread writes one dense run and a block reads its bodies' sides from a few hundred lines, not from
@@ -1385,13 +1382,14 @@ void System::build_force_blocks() {
     sides += group_start_[h + 1] - group_start_[h];
   }
   pair_side_.resize(2 * static_cast<size_t>(sides));
-  incoming_sides_.resize(incoming_pairs_.size());
-  for (int i = 0; i < nb; ++i)
-    for (int q = incoming_start_[i]; q < incoming_start_[i + 1]; ++q) {
-      const int p = incoming_pairs_[q];
-      const int h = static_cast<int>(std::upper_bound(group_start_.begin(), group_start_.end(), p) -
-                                     group_start_.begin()) -
-                    1;
+  // Each body's incoming cross pairs and their side slots, in ascending pair order.
+  incoming_pairs_.assign(static_cast<size_t>(incoming_start_[nb]), 0);
+  incoming_sides_.assign(incoming_pairs_.size(), 0);
+  std::vector<int> fill(incoming_start_.begin(), incoming_start_.end() - 1);
+  for (const int h : cross_groups_)
+    for (int p = group_start_[h]; p < group_start_[h + 1]; ++p) {
+      const int q = fill[group_bodies_[h][1]]++;
+      incoming_pairs_[q] = p;
       incoming_sides_[q] = group_side_[h] + (p - group_start_[h]);
     }
   // Runs of lone sphere pairs with a constant restitution inside each block (the whole list of a bed of
