@@ -25,6 +25,19 @@ using dem::Vec3;
 
 dem::Material stem() { return dem::Material{"stem", 615.0, 28.59e6, 0.0, 0.37}; }
 
+// The deck's material table: the stem material, index 0, and its pair with itself.
+constexpr int kStem = 0;
+dem::MaterialTable deck_materials() {
+  dem::MaterialTable materials;
+  materials.add(stem());
+  dem::PairProperties p;
+  p.restitution = 0.21;
+  p.static_friction = 0.24;
+  p.rolling_friction = 0.03;
+  materials.set_pair(kStem, kStem, p);
+  return materials;
+}
+
 // The deck's box: floor at z = 0 and side walls at +-30 mm, all of the stem material.
 void add_box(dem::System& s, int material, double half) {
   auto plane = [&](const char* name, const Vec3& p, const Vec3& n) {
@@ -98,13 +111,8 @@ nlohmann::json finish(dem::System& s, std::int64_t steps, int threads, double wa
 }  // namespace
 
 nlohmann::json run_settle(const SettleOptions& o) {
-  dem::MaterialTable materials;
-  const int mat = materials.add(stem());
-  dem::PairProperties p;
-  p.restitution = 0.21;
-  p.static_friction = 0.24;
-  p.rolling_friction = 0.03;
-  materials.set_pair(mat, mat, p);
+  dem::MaterialTable materials = deck_materials();
+  const int mat = kStem;
   dem::SystemSettings st;
   st.timestep = 1e-5;
   st.skin = 0.5e-3;  // the deck's neighbor skin
@@ -135,13 +143,8 @@ nlohmann::json run_settle(const SettleOptions& o) {
 }
 
 nlohmann::json run_clump_box(const ClumpBoxOptions& o) {
-  dem::MaterialTable materials;
-  const int mat = materials.add(stem());
-  dem::PairProperties p;
-  p.restitution = 0.21;
-  p.static_friction = 0.24;
-  p.rolling_friction = 0.03;
-  materials.set_pair(mat, mat, p);
+  dem::MaterialTable materials = deck_materials();
+  const int mat = kStem;
   dem::SystemSettings st;
   st.threads = o.threads;
   // Pieces on a loose lattice with random orientations, one 22 mm cell each, stacked as high as the
