@@ -12,14 +12,17 @@ command -v taskset >/dev/null || { echo "taskset not found (util-linux)" >&2; ex
 steps=${STEPS:-30000}
 repeats=${REPEATS:-3}
 out=$(mktemp -d)
-settle() { build/demcal bench settle --spheres 8000 --steps "$steps" --threads "$1" --json "$2" >/dev/null; }
+# settle CORES THREADS NAME: the benchmark pinned to CORES, its result in $out/NAME.json.
+settle() {
+  taskset -c "$1" build/demcal bench settle --spheres 8000 --steps "$steps" --threads "$2" --json "$out/$3.json" >/dev/null
+}
 for ((r = 0; r < repeats; r++)); do
-  taskset -c 0 bash -c "$(declare -f settle); steps=$steps; settle 1 $out/solo0-$r.json"
-  taskset -c 1 bash -c "$(declare -f settle); steps=$steps; settle 1 $out/solo1-$r.json"
-  taskset -c 0 bash -c "$(declare -f settle); steps=$steps; settle 1 $out/pair0-$r.json" &
-  taskset -c 1 bash -c "$(declare -f settle); steps=$steps; settle 1 $out/pair1-$r.json" &
+  settle 0 1 "solo0-$r"
+  settle 1 1 "solo1-$r"
+  settle 0 1 "pair0-$r" &
+  settle 1 1 "pair1-$r" &
   wait
-  settle 2 "$out/two-$r.json"
+  settle 0,1 2 "two-$r"
 done
 python3 - "$out" "$repeats" <<'PY'
 import json, statistics, sys
