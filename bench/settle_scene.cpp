@@ -112,7 +112,6 @@ nlohmann::json finish(dem::System& s, std::int64_t steps, int threads, double wa
 
 nlohmann::json run_settle(const SettleOptions& o) {
   dem::MaterialTable materials = deck_materials();
-  const int mat = kStem;
   dem::SystemSettings st;
   st.timestep = 1e-5;
   st.skin = 0.5e-3;  // the deck's neighbor skin
@@ -123,12 +122,12 @@ nlohmann::json run_settle(const SettleOptions& o) {
   st.domain_lo = Vec3(-0.05, -0.05, -0.05);
   st.domain_hi = Vec3(0.05, 0.05, 0.2);
   dem::System s(std::move(materials), st);
-  add_box(s, mat, 0.03);
+  add_box(s, kStem, 0.03);
   const double r = 1e-3;
   const int t = s.add_template(dem::sphere_template(r, 615.0));
   for (const Vec3& x :
        place_without_overlap(o.spheres, r, Vec3(-0.028, -0.028, 0.005), Vec3(0.028, 0.028, 0.115), o.seed))
-    s.add_body(t, mat, x);
+    s.add_body(t, kStem, x);
   s.step(1 + o.warmup);  // set-up (first neighbour list), not timed, like the deck's 'run 1'
   CALLGRIND_START_INSTRUMENTATION;
   const auto t0 = std::chrono::steady_clock::now();
@@ -144,7 +143,6 @@ nlohmann::json run_settle(const SettleOptions& o) {
 
 nlohmann::json run_clump_box(const ClumpBoxOptions& o) {
   dem::MaterialTable materials = deck_materials();
-  const int mat = kStem;
   dem::SystemSettings st;
   st.threads = o.threads;
   // Pieces on a loose lattice with random orientations, one 22 mm cell each, stacked as high as the
@@ -156,7 +154,7 @@ nlohmann::json run_clump_box(const ClumpBoxOptions& o) {
   st.domain_lo = Vec3(-0.1, -0.1, -0.05);
   st.domain_hi = Vec3(0.1, 0.1, 0.012 + cell * (layers + 1));
   dem::System s(std::move(materials), st);
-  add_box(s, mat, half);
+  add_box(s, kStem, half);
   const auto res = dem::parse_stem_resolution(o.resolution);
   std::vector<int> templates;
   for (double len : {0.010, 0.015, 0.020})
@@ -169,7 +167,7 @@ nlohmann::json run_clump_box(const ClumpBoxOptions& o) {
     Eigen::Quaterniond q(static_cast<double>(rng() % 1000) - 500, static_cast<double>(rng() % 1000) - 500,
                          static_cast<double>(rng() % 1000) - 500, static_cast<double>(rng() % 1000) - 500);
     const int tid = templates[i % 3];
-    s.add_body(tid, mat, x, q.normalized());
+    s.add_body(tid, kStem, x, q.normalized());
     members += static_cast<int>(s.body_template(tid).members.size());
   }
   s.step(1);
