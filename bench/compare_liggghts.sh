@@ -4,7 +4,9 @@
 # Usage: bench/compare_liggghts.sh [THREADS...]   (default: 1 2)   Env: STEPS (30000), DECK, REPEATS (1).
 # With REPEATS > 1 the whole sequence (demcal on each thread count, then LIGGGHTS) runs that many times,
 # so that every engine sees the same drifts of a shared machine, and each rate is the median of its runs;
-# it also prints the median and range of the ratios taken within each round.
+# it also prints the median and range of the ratios taken within each round, and holds those medians to
+# the engine's speed targets: TARGET_RATIO (2.0) x LIGGGHTS's rate on one thread and TARGET_SPEED_UP (1.8)
+# x demcal's one-thread rate on two threads (needs the thread counts 1 and 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -22,9 +24,11 @@ for ((r = 0; r < repeats; r++)); do
   done
   ( cd "$out" && OMP_NUM_THREADS=1 liggghts -in deck.in > "liggghts-$r.log" )
 done
+TARGET_RATIO=${TARGET_RATIO:-2.0} TARGET_SPEED_UP=${TARGET_SPEED_UP:-1.8} \
 python3 - "$out" "$steps" "$repeats" "${threads[@]}" <<'PY'
-import json, re, statistics, sys
+import json, os, re, statistics, sys
 out, steps, repeats, threads = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4:]
+round_medians = {}
 def spread(rates):
     return "" if len(rates) < 2 else f" (runs {min(rates)/1e6:.3f}-{max(rates)/1e6:.3f})"
 lig_rates = []
@@ -58,5 +62,16 @@ for t in threads:
             return f"{statistics.median(ratios):.2f} ({min(ratios):.2f}-{max(ratios):.2f})"
         speed_up = "" if rates is one_rates else f"  speed-up vs 1 thread {rounds([x / o for x, o in zip(rates, one_rates)])}"
         print(f"    per round: ratio to LIGGGHTS {rounds([x / l for x, l in zip(rates, lig_rates)])}{speed_up}")
+        round_medians[t] = (statistics.median([x / l for x, l in zip(rates, lig_rates)]),
+                            statistics.median([x / o for x, o in zip(rates, one_rates)]))
+# The targets, held to the medians of the per-round ratios (a single round on a shared machine can land on
+# either side of them).
+if "1" in round_medians and "2" in round_medians and threads[0] == "1":
+    target_ratio, target_speed_up = float(os.environ["TARGET_RATIO"]), float(os.environ["TARGET_SPEED_UP"])
+    ratio, speed_up = round_medians["1"][0], round_medians["2"][1]
+    verdict = lambda value, target: "met" if value >= target else "not met"
+    print(f"targets (medians of {repeats} rounds): one thread {ratio:.2f}x LIGGGHTS against {target_ratio:.2f}x, "
+          f"{verdict(ratio, target_ratio)}; two threads {speed_up:.2f}x one thread against {target_speed_up:.2f}x, "
+          f"{verdict(speed_up, target_speed_up)}")
 PY
 echo "raw outputs in $out" >&2
