@@ -24,7 +24,6 @@ for ((r = 0; r < repeats; r++)); do
   done
   ( cd "$out" && OMP_NUM_THREADS=1 liggghts -in deck.in > "liggghts-$r.log" )
 done
-TARGET_RATIO=${TARGET_RATIO:-2.0} TARGET_SPEED_UP=${TARGET_SPEED_UP:-1.8} \
 python3 - "$out" "$steps" "$repeats" "${threads[@]}" <<'PY'
 import json, os, re, statistics, sys
 out, steps, repeats, threads = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4:]
@@ -60,14 +59,16 @@ for t in threads:
         # than ratios of medians taken over all rounds.
         def rounds(ratios):
             return f"{statistics.median(ratios):.2f} ({min(ratios):.2f}-{max(ratios):.2f})"
-        speed_up = "" if rates is one_rates else f"  speed-up vs 1 thread {rounds([x / o for x, o in zip(rates, one_rates)])}"
-        print(f"    per round: ratio to LIGGGHTS {rounds([x / l for x, l in zip(rates, lig_rates)])}{speed_up}")
-        round_medians[t] = (statistics.median([x / l for x, l in zip(rates, lig_rates)]),
-                            statistics.median([x / o for x, o in zip(rates, one_rates)]))
+        to_liggghts = [x / l for x, l in zip(rates, lig_rates)]
+        speed_ups = [x / o for x, o in zip(rates, one_rates)]
+        speed_up = "" if rates is one_rates else f"  speed-up vs 1 thread {rounds(speed_ups)}"
+        print(f"    per round: ratio to LIGGGHTS {rounds(to_liggghts)}{speed_up}")
+        round_medians[t] = (statistics.median(to_liggghts), statistics.median(speed_ups))
 # The targets, held to the medians of the per-round ratios (a single round on a shared machine can land on
 # either side of them).
-if "1" in round_medians and "2" in round_medians and threads[0] == "1":
-    target_ratio, target_speed_up = float(os.environ["TARGET_RATIO"]), float(os.environ["TARGET_SPEED_UP"])
+if threads[0] == "1" and "2" in round_medians:
+    target_ratio = float(os.environ.get("TARGET_RATIO", "2.0"))
+    target_speed_up = float(os.environ.get("TARGET_SPEED_UP", "1.8"))
     ratio, speed_up = round_medians["1"][0], round_medians["2"][1]
     verdict = lambda value, target: "met" if value >= target else "not met"
     print(f"targets (medians of {repeats} rounds): one thread {ratio:.2f}x LIGGGHTS against {target_ratio:.2f}x, "
