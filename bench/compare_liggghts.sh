@@ -54,6 +54,11 @@ for t in threads:
     print(f"demcal   ({t} thread{'s' if t != '1' else ' '}): {rate/1e6:8.3f} M sphere-steps/s{spread(rates)}  "
           f"KE {d['final_kinetic_energy_J']:.3e} J  z_cm {d['final_com_height_mm']:.3f} mm ({dz:+.2f} % vs LIGGGHTS"
           f"{'' if same else ', RUNS DIFFER'})  ratio to LIGGGHTS {rate/lig_rate:5.2f}  speed-up vs 1 thread {rate/one:4.2f}")
+    if t != "1":
+        # What the step's one meeting of the threads cost: time a thread finished early and waited.
+        waits = [100 * x.get("force_pass_wait_share", 0.0) for x in runs]
+        span = "" if len(waits) < 2 else f" (runs {min(waits):.1f}-{max(waits):.1f})"
+        print(f"    waits at the end of the steps: {statistics.median(waits):.1f} % of the threads' time{span}")
     if repeats > 1:
         # Ratios within each round, whose runs are minutes apart, follow less of the machine's drift
         # than ratios of medians taken over all rounds.

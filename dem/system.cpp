@@ -151,6 +151,8 @@ struct System::Impl {
   };
   std::vector<CrossDone> cross_done;
   std::int64_t evaluation = 0;
+  // When each thread of the last force pass finished its part (System::force_pass_wait_seconds).
+  std::vector<std::chrono::steady_clock::time_point> pass_end;
   std::vector<double> beta_table_e, beta_table_b;  // for velocity-dependent restitution
 
   double damping_of(double e) const {
@@ -770,6 +772,9 @@ struct System::Impl {
     Impl& impl = *s.impl_;
     if (impl.cross_done.size() != static_cast<size_t>(nblocks))
       impl.cross_done = std::vector<CrossDone>(nblocks);
+    // One entry per thread of the team, which has at most settings_.threads (parallel_region); the entry
+    // of a thread the team did not start stays empty.
+    impl.pass_end.assign(static_cast<size_t>(std::max(1, s.settings_.threads)), {});
     const std::int64_t evaluation = ++impl.evaluation;
     parallel_region(s.settings_.threads, [&] {
       WallScratch scratch(nw);
@@ -820,9 +825,16 @@ struct System::Impl {
           start = now;
         }
       }
+      if (nblocks > 1) impl.pass_end[t] = std::chrono::steady_clock::now();
 #pragma omp critical(demcal_forces_moved)
       d2 = std::max(d2, moved);
     });
+    if (nblocks > 1) {
+      const auto last = *std::max_element(impl.pass_end.begin(), impl.pass_end.end());
+      for (const auto& end : impl.pass_end)
+        if (end != std::chrono::steady_clock::time_point{})
+          s.pass_wait_seconds_ += std::chrono::duration<double>(last - end).count();
+    }
     return d2;
   }
 

@@ -139,6 +139,10 @@ class System {
   // Times the threads' force blocks were drawn: at every list build, and between builds when the
   // threads' measured times drifted apart.
   std::int64_t force_block_draws() const { return block_draws_; }
+  // Thread-seconds spent at the end of the force passes waiting for the last thread of the team to
+  // finish, summed over the passes and threads (0 on one thread). Against threads x wall time it is
+  // the share of the team's time that a slower thread cost the others in the step's one meeting.
+  double force_pass_wait_seconds() const { return pass_wait_seconds_; }
   std::size_t pair_list_size() const { return pairs_.size(); }
 
   // Parallel loop helper that honours settings().threads.
@@ -308,6 +312,7 @@ class System {
   // SystemSettings::balance_every), and how often they were drawn.
   std::vector<double> block_seconds_;
   std::int64_t balance_step_ = 0, block_draws_ = 0;
+  double pass_wait_seconds_ = 0;  // force_pass_wait_seconds()
   // The bodies of each thread, [blocks[k], blocks[k+1]): the force blocks, so that every body loop of
   // a step gives a thread the same bodies.
   const std::vector<int>& thread_blocks();

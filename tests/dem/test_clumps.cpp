@@ -1,6 +1,7 @@
 // Rigid multi-sphere bodies against theory: flat landing restitution whatever the member count,
 // rolling distance under constant-torque resistance, torque-free rotation, determinism across threads.
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cmath>
 #include <memory>
 
@@ -186,6 +187,7 @@ TEST_CASE("a rolling cylinder stops where the energy balance says", "[dem][clump
 TEST_CASE("one, two and three threads give identical trajectories", "[dem][threads]") {
   std::size_t cross = 0;
   std::int64_t draws = 0, builds = 0;
+  double wait = 0, wall = 0;  // the threads' end-of-pass waits and the wall time of the steps
   // The second set re-draws the threads' blocks from their measured times after every step that did
   // not build the list, so that the blocks change while contacts and their histories persist.
   const bool redraw = GENERATE(false, true);
@@ -206,10 +208,13 @@ TEST_CASE("one, two and three threads give identical trajectories", "[dem][threa
       s.add_body(i % 3 == 0 ? ball : t, 0, pos, q, Vec3(0.01 * (i % 5), 0, -0.2));
     }
     cross = 0;
+    const auto start = std::chrono::steady_clock::now();
     for (int chunk = 0; chunk < 40; ++chunk) {
       s.step(100);
       cross = std::max(cross, s.cross_body_pairs());
     }
+    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    wait = s.force_pass_wait_seconds();
     draws = s.force_block_draws();
     builds = s.neighbor_rebuilds();
     std::vector<double> state;
@@ -220,9 +225,14 @@ TEST_CASE("one, two and three threads give identical trajectories", "[dem][threa
   };
   const auto one = run(1);
   CHECK(cross == 0);
+  CHECK(wait == 0);
   for (const int threads : {2, 3}) {
     const auto many = run(threads);
     CHECK(cross > 0);  // contacts between the threads' blocks of bodies
+    // Some thread of a team finishes first in some of 4000 passes, and no thread waits longer than the
+    // steps took.
+    CHECK(wait > 0);
+    CHECK(wait < threads * wall);
     INFO("threads " << threads << " draws " << draws << " builds " << builds);
     if (redraw) CHECK(draws > builds + 1000);  // re-drawn between builds (4000 steps, about 2000 builds)
     REQUIRE(one.size() == many.size());
