@@ -56,7 +56,7 @@ for t in threads:
           f"{'' if same else ', RUNS DIFFER'})  ratio to LIGGGHTS {rate/lig_rate:5.2f}  speed-up vs 1 thread {rate/one:4.2f}")
     if t != "1":
         # What the step's one meeting of the threads cost: time a thread finished early and waited.
-        waits = [100 * x.get("force_pass_wait_share", 0.0) for x in runs]
+        waits = [100 * x["force_pass_wait_share"] for x in runs]
         span = "" if len(waits) < 2 else f" (runs {min(waits):.1f}-{max(waits):.1f})"
         print(f"    waits at the end of the steps: {statistics.median(waits):.1f} % of the threads' time{span}")
     if repeats > 1:

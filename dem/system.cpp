@@ -774,7 +774,7 @@ struct System::Impl {
       impl.cross_done = std::vector<CrossDone>(nblocks);
     // One entry per thread of the team, which has at most settings_.threads (parallel_region); the entry
     // of a thread the team did not start stays empty.
-    impl.pass_end.assign(static_cast<size_t>(std::max(1, s.settings_.threads)), {});
+    if (nblocks > 1) impl.pass_end.assign(static_cast<size_t>(std::max(1, s.settings_.threads)), {});
     const std::int64_t evaluation = ++impl.evaluation;
     parallel_region(s.settings_.threads, [&] {
       WallScratch scratch(nw);
@@ -825,7 +825,8 @@ struct System::Impl {
           start = now;
         }
       }
-      if (nblocks > 1) impl.pass_end[t] = std::chrono::steady_clock::now();
+      // `start` is the end of this thread's last block (or the pass's start if it had none).
+      if (nblocks > 1) impl.pass_end[t] = start;
 #pragma omp critical(demcal_forces_moved)
       d2 = std::max(d2, moved);
     });
