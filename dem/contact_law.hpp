@@ -10,8 +10,11 @@
 
 namespace demcal::dem {
 
-// Coefficients of one material pair, precomputed once per system.
-struct PairCoefficients {
+// Coefficients of one material pair, precomputed once per system. Every contact of every thread reads
+// them, so each set starts a cache line of its own and fills its lines alone: a neighbour on the same
+// line written by one thread (a small heap block) would make the other threads miss them again and
+// again.
+struct alignas(64) PairCoefficients {
   double youngs_eff = 0;    // Y*
   double shear_eff = 0;     // G*
   double damping_beta = 0;  // |beta| for the set restitution

@@ -629,19 +629,28 @@ struct System::Impl {
     if (sums.contacts != 0) sums = BodySums{};
   }
 
-  struct WallTouch {
+  // Thread-written scratch of the wall search, a cache line (or two) per element (see ThreadScratch).
+  struct alignas(64) WallTouch {
     int member, wall, feature;
     Vec3 normal, point;
     double overlap, sqrt_rd, stiffness;
   };
   // Per-thread scratch of the wall contact search.
   struct WallScratch {
-    explicit WallScratch(int nw) : stiffness_sum(nw) {}
     std::vector<WallHit> hits;
     std::vector<WallTouch> touches;
-    std::vector<double> stiffness_sum;
+    std::array<double, kMaxWalls> stiffness_sum;  // of the first num_walls() entries
     std::array<WallSlot, kWallSlots> old_slots;
   };
+  // What one thread writes over and over in a force pass besides the bodies of its blocks. Made once
+  // per thread and kept, so the pass allocates nothing, and aligned so that none of it shares a cache
+  // line with data the other threads read (short-lived blocks that a thread allocated in the heap next
+  // to the coefficient table made every thread's contacts slower).
+  struct alignas(64) ThreadScratch {
+    WallScratch walls;
+    Batches batches{};
+  };
+  std::vector<std::unique_ptr<ThreadScratch>> thread_scratch;
 
   // Wall contacts of body i, added to its force and torque after the member pairs.
   template <class Law>
@@ -692,7 +701,7 @@ struct System::Impl {
       s.b_wall_contacts_[i] = 0;
       return;
     }
-    std::fill(stiffness_sum.begin(), stiffness_sum.end(), 0.0);
+    std::fill(stiffness_sum.begin(), stiffness_sum.begin() + nw, 0.0);
     for (const Touch& t : touches) stiffness_sum[t.wall] += t.stiffness;
     Vec3 f = Vec3::Zero(), tq = Vec3::Zero(), tr = Vec3::Zero();
     const Vec3 wi = s.omega_[i];
@@ -764,23 +773,31 @@ struct System::Impl {
   // last list build (0 without the advance).
   template <class Law>
   static double forces(System& s, double advance_h) {
-    const PairContext cx{&s, s.materials_.size(), s.spring_dt_, s.settings_.rolling_arm};
+    const PairContext context{&s, s.materials_.size(), s.spring_dt_, s.settings_.rolling_arm};
     const int nw = s.num_walls();
     const int nblocks = static_cast<int>(s.block_body_.size()) - 1;
     double d2 = 0;
-    const SphereMotion motion = s.sphere_motion();
+    const SphereMotion sphere_motion = s.sphere_motion();
     Impl& impl = *s.impl_;
     if (impl.cross_done.size() != static_cast<size_t>(nblocks))
       impl.cross_done = std::vector<CrossDone>(nblocks);
+    const auto team_size = static_cast<size_t>(std::max(1, s.settings_.threads));
+    if (impl.thread_scratch.size() < team_size) impl.thread_scratch.resize(team_size);
     // One entry per thread of the team, which has at most settings_.threads (parallel_region); the entry
     // of a thread the team did not start stays empty.
     if (nblocks > 1) impl.pass_end.assign(static_cast<size_t>(std::max(1, s.settings_.threads)), {});
     const std::int64_t evaluation = ++impl.evaluation;
     parallel_region(s.settings_.threads, [&] {
-      WallScratch scratch(nw);
-      Batches batches{};
+      // Each thread's own copies of what every contact and body reads: the originals lie in the calling
+      // thread's stack, on lines its own calls below may write.
+      const PairContext cx = context;
+      const SphereMotion motion = sphere_motion;
       // The blocks are dealt out k = t, t + team, ...: one each when the team has a thread per block.
       const int t = omp_get_thread_num(), team = omp_get_num_threads();
+      // Made by the thread that uses it, in memory of its own.
+      if (impl.thread_scratch[t] == nullptr) impl.thread_scratch[t] = std::make_unique<ThreadScratch>();
+      WallScratch& scratch = impl.thread_scratch[t]->walls;
+      Batches& batches = impl.thread_scratch[t]->batches;
       auto start = nblocks > 1 ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
       // First the cross groups whose body b lies in this thread's blocks: those bodies' sums start with
       // them, and they wait on nothing. Through the same lanes as the groups inside the blocks, so that
@@ -949,7 +966,7 @@ Vec3 System::wall_force(int w) const {
 }
 
 int System::add_wall(Wall w) {
-  if (walls_.size() >= 64) throw std::invalid_argument("at most 64 walls per system");
+  if (walls_.size() >= kMaxWalls) throw std::invalid_argument("at most 64 walls per system");
   const Aabb b = w.geometry().bounds();
   walls_.push_back(std::move(w));
   const double extent = std::max(b.lo.cwiseAbs().maxCoeff(), b.hi.cwiseAbs().maxCoeff());

@@ -323,6 +323,7 @@ class System {
 
   // Wall contacts: fixed slots per member.
   static constexpr int kWallSlots = 6;
+  static constexpr int kMaxWalls = 64;  // b_wall_mask_ has a bit per wall
   struct WallSlot {
     int wall = -1, feature = -1;
     ContactHistory history;

@@ -11,8 +11,9 @@
 
 namespace demcal::dem {
 
-// One touching (or nearly touching) feature of a wall for one sphere, in the wall's local frame.
-struct WallHit {
+// One touching (or nearly touching) feature of a wall for one sphere, in the wall's local frame. A line
+// of its own: the engine's threads each write theirs over and over.
+struct alignas(64) WallHit {
   Vec3 point;   // closest point on the wall surface
   Vec3 normal;  // unit vector from the wall towards the sphere centre
   double gap;   // |centre - point| - radius: negative means overlap
