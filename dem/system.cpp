@@ -798,6 +798,8 @@ struct System::Impl {
       if (impl.thread_scratch[t] == nullptr) impl.thread_scratch[t] = std::make_unique<ThreadScratch>();
       WallScratch& scratch = impl.thread_scratch[t]->walls;
       Batches& batches = impl.thread_scratch[t]->batches;
+      // Empty after every pass that ended; not after one that threw.
+      batches.spheres.count = batches.members.count = 0;
       auto start = nblocks > 1 ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
       // First the cross groups whose body b lies in this thread's blocks: those bodies' sums start with
       // them, and they wait on nothing. Through the same lanes as the groups inside the blocks, so that
