@@ -781,11 +781,11 @@ struct System::Impl {
     Impl& impl = *s.impl_;
     if (impl.cross_done.size() != static_cast<size_t>(nblocks))
       impl.cross_done = std::vector<CrossDone>(nblocks);
+    // One entry per thread of the team, which has at most settings_.threads (parallel_region); the
+    // pass_end entry of a thread the team did not start stays empty.
     const auto team_size = static_cast<size_t>(std::max(1, s.settings_.threads));
     if (impl.thread_scratch.size() < team_size) impl.thread_scratch.resize(team_size);
-    // One entry per thread of the team, which has at most settings_.threads (parallel_region); the entry
-    // of a thread the team did not start stays empty.
-    if (nblocks > 1) impl.pass_end.assign(static_cast<size_t>(std::max(1, s.settings_.threads)), {});
+    if (nblocks > 1) impl.pass_end.assign(team_size, {});
     const std::int64_t evaluation = ++impl.evaluation;
     parallel_region(s.settings_.threads, [&] {
       // Each thread's own copies of what every contact and body reads: the originals lie in the calling
@@ -968,7 +968,8 @@ Vec3 System::wall_force(int w) const {
 }
 
 int System::add_wall(Wall w) {
-  if (walls_.size() >= kMaxWalls) throw std::invalid_argument("at most 64 walls per system");
+  if (walls_.size() >= kMaxWalls)
+    throw std::invalid_argument("at most " + std::to_string(kMaxWalls) + " walls per system");
   const Aabb b = w.geometry().bounds();
   walls_.push_back(std::move(w));
   const double extent = std::max(b.lo.cwiseAbs().maxCoeff(), b.hi.cwiseAbs().maxCoeff());
