@@ -89,9 +89,9 @@ std::vector<Vec3> place_without_overlap(int n, double radius, Vec3 lo, Vec3 hi, 
   return out;
 }
 
-// wait_s: force_pass_wait_seconds over the timed steps.
+// wait_s, build_s: force_pass_wait_seconds and list_build_seconds over the timed steps.
 nlohmann::json finish(dem::System& s, std::int64_t steps, int threads, double wall_s, double wait_s,
-                      int spheres) {
+                      double build_s, int spheres) {
   double zsum = 0, msum = 0;
   for (int i = 0; i < s.num_bodies(); ++i) {
     zsum += s.mass(i) * s.position(i).z();
@@ -108,6 +108,8 @@ nlohmann::json finish(dem::System& s, std::int64_t steps, int threads, double wa
           {"force_block_draws", s.force_block_draws()},
           // The threads' end-of-pass waits, as a share of the team's time (threads x wall).
           {"force_pass_wait_share", threads > 1 ? wait_s / (threads * wall_s) : 0.0},
+          // The neighbour-list builds, as a share of the wall time.
+          {"list_build_share", build_s / wall_s},
           {"spatial_sorts", s.spatial_sorts()},
           {"final_kinetic_energy_J", s.kinetic_energy()},
           {"final_com_height_mm", 1e3 * zsum / msum}};
@@ -135,12 +137,13 @@ nlohmann::json run_settle(const SettleOptions& o) {
     s.add_body(t, kStem, x);
   s.step(1 + o.warmup);  // set-up (first neighbour list), not timed, like the deck's 'run 1'
   CALLGRIND_START_INSTRUMENTATION;
-  const double wait0 = s.force_pass_wait_seconds();
+  const double wait0 = s.force_pass_wait_seconds(), build0 = s.list_build_seconds();
   const auto t0 = std::chrono::steady_clock::now();
   s.step(o.steps);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   CALLGRIND_STOP_INSTRUMENTATION;
-  auto j = finish(s, o.steps, o.threads, wall, s.force_pass_wait_seconds() - wait0, o.spheres);
+  auto j = finish(s, o.steps, o.threads, wall, s.force_pass_wait_seconds() - wait0,
+                  s.list_build_seconds() - build0, o.spheres);
   j["warmup_steps"] = o.warmup;
   j["pairs_listed"] = s.pair_list_size();
   j["cross_body_pairs"] = s.cross_body_pairs();  // between two threads' force blocks at the last list build
@@ -177,11 +180,12 @@ nlohmann::json run_clump_box(const ClumpBoxOptions& o) {
     members += static_cast<int>(s.body_template(tid).members.size());
   }
   s.step(1);
-  const double wait0 = s.force_pass_wait_seconds();
+  const double wait0 = s.force_pass_wait_seconds(), build0 = s.list_build_seconds();
   const auto t0 = std::chrono::steady_clock::now();
   s.step(o.steps);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  auto j = finish(s, o.steps, o.threads, wall, s.force_pass_wait_seconds() - wait0, members);
+  auto j = finish(s, o.steps, o.threads, wall, s.force_pass_wait_seconds() - wait0,
+                  s.list_build_seconds() - build0, members);
   j["pieces"] = o.pieces;
   j["resolution"] = o.resolution;
   j["members_per_piece"] = static_cast<double>(members) / o.pieces;

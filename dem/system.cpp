@@ -285,7 +285,15 @@ struct System::Impl {
     }
   }
 
-  using SphereBatch = SphereContactBatch;
+  // The sphere batch also carries, in pair order among its contacts, the sides that the cross groups of
+  // the block's bodies a were given by another thread (cross lanes): added to body a's sum where the
+  // lane stands, so that the batch need not be computed and added before each such group (a block
+  // next to another has one every few dozen pairs, and each cost a partly empty batch).
+  struct SphereBatch : SphereContactBatch {
+    int cross_count = 0;
+    int cross_lane[kLanes];  // ascending
+    int cross_slot[kLanes];  // into pair_side_
+  };
   using MemberBatch = MemberContactBatch;
   // A thread's two batches. At most one holds contacts at a time: each is computed and added before a
   // contact goes into the other, so every body's sum keeps the pair order.
@@ -365,7 +373,7 @@ struct System::Impl {
 
   // The computed lanes back into the pairs' histories and their sides, in lane order (pair order).
   template <class Rolling, bool Accumulate, class Batch>
-  static void unstage(System& s, Batch& b) {
+  DEMCAL_ALWAYS_INLINE static void unstage(System& s, Batch& b) {
     if constexpr (Accumulate) {
       unstage_into_sums<Rolling>(s, b);
       return;
@@ -385,15 +393,32 @@ struct System::Impl {
   DEMCAL_ALWAYS_INLINE static void unstage_into_sums(System& s, Batch& b) {
     int streak = -1;
     BodySums sums_a;
-    for (int l = 0; l < b.count; ++l) {
-      const Pair& pr = store_history<Rolling>(s, b, l);
-      if (pr.body_a != streak) {
+    const auto streak_of = [&](int body_a) -> BodySums& {
+      if (body_a != streak) {
         if (streak >= 0) s.body_sums_[streak] = sums_a;
-        streak = pr.body_a;
+        streak = body_a;
         sums_a = s.body_sums_[streak];
       }
-      add_side(sums_a, side_a(b, l));
+      return sums_a;
+    };
+    const auto computed = [&](int l) {
+      const Pair& pr = store_history<Rolling>(s, b, l);
+      add_side(streak_of(pr.body_a), side_a(b, l));
       add_side(s.body_sums_[pr.body_b], side_b(b, l));
+    };
+    int cross_count = 0;
+    if constexpr (std::is_same_v<Batch, SphereBatch>) cross_count = b.cross_count;
+    if (cross_count == 0) {
+      for (int l = 0; l < b.count; ++l) computed(l);
+    } else if constexpr (std::is_same_v<Batch, SphereBatch>) {
+      // A cross lane adds the side its pair was given by body b's thread, and leaves the pair alone.
+      for (int l = 0, c = 0; l < b.count; ++l) {
+        if (c < cross_count && b.cross_lane[c] == l)
+          add_side(streak_of(s.pairs_[b.pair[l]].body_a), s.pair_side_[b.cross_slot[c++]]);
+        else
+          computed(l);
+      }
+      b.cross_count = 0;
     }
     if (streak >= 0) s.body_sums_[streak] = sums_a;
     b.count = 0;
@@ -404,7 +429,16 @@ struct System::Impl {
   template <class Law, bool Accumulate>
   [[gnu::noinline]] static void flush_spheres(const PairContext& cx, System& s, SphereBatch& b) {
     if (b.count == 0) return;
-    for (int l = 0; l < b.count; ++l) {
+    if (b.cross_count == b.count) {  // nothing to compute
+      unstage<typename Law::rolling, Accumulate>(s, b);
+      return;
+    }
+    for (int l = 0, c = 0; l < b.count; ++l) {
+      // A cross lane's body b belongs to another thread, which may be moving it.
+      if (c < b.cross_count && b.cross_lane[c] == l) {
+        ++c;
+        continue;
+      }
       const Pair& pr = s.pairs_[b.pair[l]];
       const Vec3 dv = s.vel_[pr.body_a] - s.vel_[pr.body_b];
       b.radius_sum[l] = pr.radius_sum, b.radius_eff[l] = s.radius_eff(pr), b.radius_b[l] = s.m_radius_[pr.b];
@@ -592,21 +626,33 @@ struct System::Impl {
         }
         continue;
       }
-      flush_spheres<Law, true>(cx, s, batch);
-      flush_members<Law, true>(cx, s, members);
-      if (!s.group_cross_[g]) {
-        if (p1 - p0 == 1)
-          lone_pair<Law, true>(cx, s, p0, -1);
-        else
-          pair_group<Law, true>(cx, s, p0, p1, -1);
+      if (s.group_cross_[g]) {
+        // The group's bodies from its record: its first pair's line was last written by the other thread.
+        await_cross(s, s.group_bodies_[g][1], evaluation, ready);
+        const int side0 = s.group_side_[g];
+        if constexpr (kLaneLaw<Law>) {
+          flush_members<Law, true>(cx, s, members);
+          for (int p = p0; p < p1; ++p) {
+            if (!s.pair_touch_[p]) continue;
+            const int l = batch.count++;
+            batch.pair[l] = p;
+            batch.cross_lane[batch.cross_count] = l;
+            batch.cross_slot[batch.cross_count++] = 2 * (side0 + p - p0);
+            if (batch.count == SphereBatch::kLanes) flush_spheres<Law, true>(cx, s, batch);
+          }
+        } else {
+          BodySums& sums = s.body_sums_[s.group_bodies_[g][0]];
+          for (int p = p0; p < p1; ++p)
+            if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(side0 + p - p0)]);
+        }
         continue;
       }
-      // The group's bodies from its record: its first pair's line was last written by the other thread.
-      await_cross(s, s.group_bodies_[g][1], evaluation, ready);
-      BodySums& sums = s.body_sums_[s.group_bodies_[g][0]];
-      const int side0 = s.group_side_[g];
-      for (int p = p0; p < p1; ++p)
-        if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(side0 + p - p0)]);
+      flush_spheres<Law, true>(cx, s, batch);
+      flush_members<Law, true>(cx, s, members);
+      if (p1 - p0 == 1)
+        lone_pair<Law, true>(cx, s, p0, -1);
+      else
+        pair_group<Law, true>(cx, s, p0, p1, -1);
     }
     flush_spheres<Law, true>(cx, s, batch);
     flush_members<Law, true>(cx, s, members);
@@ -799,7 +845,7 @@ struct System::Impl {
       WallScratch& scratch = impl.thread_scratch[t]->walls;
       Batches& batches = impl.thread_scratch[t]->batches;
       // Empty after every pass that ended; not after one that threw.
-      batches.spheres.count = batches.members.count = 0;
+      batches.spheres.count = batches.spheres.cross_count = batches.members.count = 0;
       auto start = nblocks > 1 ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
       // First the cross groups whose body b lies in this thread's blocks: those bodies' sums start with
       // them, and they wait on nothing. Through the same lanes as the groups inside the blocks, so that
@@ -1044,7 +1090,7 @@ void System::remove_bodies(const std::function<bool(int)>& pred) {
     first += b_count_[i];
   }
   // Keep histories of surviving pairs under their new member indices (order is preserved).
-  std::vector<Pair> kept;
+  PairList kept;
   std::vector<Vec3> kept_rolling;
   kept.reserve(pairs_.size());
   for (size_t k = 0; k < pairs_.size(); ++k) {
@@ -1332,6 +1378,25 @@ void System::sort_bodies() {
   }
 }
 
+namespace {
+
+// v sized to n (filled with x for assign_with_room), with a quarter more room than asked where it has
+// to grow: the arrays sized by the pair list grow a little at many builds of a forming bed, and a
+// vector grown to the exact size (as resize and assign do) would be reallocated, copied and paged in
+// anew at each of them.
+template <class V>
+void resize_with_room(V& v, std::size_t n) {
+  if (n > v.capacity()) v.reserve(n + n / 4);
+  v.resize(n);
+}
+template <class V, class T>
+void assign_with_room(V& v, std::size_t n, const T& x) {
+  if (n > v.capacity()) v.reserve(n + n / 4);
+  v.assign(n, x);
+}
+
+}  // namespace
+
 void System::build_force_blocks() {
   const int nb = num_bodies();
   const int ng = static_cast<int>(group_start_.size()) - 1;
@@ -1384,7 +1449,7 @@ void System::build_force_blocks() {
   block_body_.push_back(nb);
   block_group_.push_back(ng);
   // Cross groups and each body's incoming cross pairs.
-  group_cross_.assign(static_cast<size_t>(ng), 0);
+  assign_with_room(group_cross_, static_cast<size_t>(ng), char{0});
   cross_groups_.clear();
   incoming_start_.assign(static_cast<size_t>(nb) + 1, 0);
   for (int k = 0; k < nblocks; ++k)
@@ -1400,7 +1465,7 @@ void System::build_force_blocks() {
   cross_block_start_.assign(static_cast<size_t>(nblocks) + 1, 0);
   for (const int h : cross_groups_) ++cross_block_start_[Impl::block_of(*this, group_bodies_[h][1]) + 1];
   for (int k = 0; k < nblocks; ++k) cross_block_start_[k + 1] += cross_block_start_[k];
-  cross_by_block_.resize(cross_groups_.size());
+  resize_with_room(cross_by_block_, cross_groups_.size());
   {
     std::vector<int> next(cross_block_start_.begin(), cross_block_start_.end() - 1);
     for (const int h : cross_groups_) cross_by_block_[next[Impl::block_of(*this, group_bodies_[h][1])]++] = h;
@@ -1408,16 +1473,16 @@ void System::build_force_blocks() {
   // Their pairs' slots in pair_side_, consecutive in the order the threads compute them, so that each
   // thread writes one dense run and a block reads its bodies' sides from a few hundred lines, not from
   // an array as long as the list.
-  group_side_.assign(static_cast<size_t>(ng), -1);
+  assign_with_room(group_side_, static_cast<size_t>(ng), -1);
   int sides = 0;
   for (const int h : cross_by_block_) {
     group_side_[h] = sides;
     sides += group_start_[h + 1] - group_start_[h];
   }
-  pair_side_.resize(2 * static_cast<size_t>(sides));
+  resize_with_room(pair_side_, 2 * static_cast<size_t>(sides));
   // Each body's incoming cross pairs and their side slots, in ascending pair order.
-  incoming_pairs_.assign(static_cast<size_t>(incoming_start_[nb]), 0);
-  incoming_sides_.assign(incoming_pairs_.size(), 0);
+  assign_with_room(incoming_pairs_, static_cast<size_t>(incoming_start_[nb]), 0);
+  assign_with_room(incoming_sides_, incoming_pairs_.size(), 0);
   std::vector<int> fill(incoming_start_.begin(), incoming_start_.end() - 1);
   for (const int h : cross_groups_)
     for (int p = group_start_[h]; p < group_start_[h + 1]; ++p) {
@@ -1427,7 +1492,7 @@ void System::build_force_blocks() {
     }
   // Runs of lone sphere pairs with a constant restitution inside each block (the whole list of a bed of
   // spheres), which the contact loop walks pair by pair without looking at each group.
-  sphere_run_end_.resize(static_cast<size_t>(ng));
+  resize_with_room(sphere_run_end_, static_cast<size_t>(ng));
   for (int k = 0; k < nblocks; ++k)
     for (int h = block_group_[k + 1] - 1; h >= block_group_[k]; --h) {
       const bool sphere =
@@ -1440,6 +1505,7 @@ void System::build_force_blocks() {
 }
 
 void System::rebuild() {
+  const auto started = std::chrono::steady_clock::now();
   const std::int64_t sorts_before = sorts_;
   if (settings_.sort_every > 0 &&
       (last_sort_step_ < 0 || step_count_ - last_sort_step_ >= settings_.sort_every))
@@ -1473,7 +1539,7 @@ void System::rebuild() {
   }
   // The new list is built in the buffers of the last build (kept for their capacity: a list of tens of
   // thousands of pairs, built every few dozen steps, would otherwise be allocated and paged in anew).
-  std::vector<Pair>& fresh = pairs_next_;
+  PairList& fresh = pairs_next_;
   fresh.clear();
   group_start_.clear();
   group_bodies_.clear();
@@ -1516,12 +1582,13 @@ void System::rebuild() {
       for (int m = 0; m < nm; ++m) sorted[fill[cell_of[m]]++] = m;
     }
     const int nthreads = settings_.threads;
-    std::vector<std::vector<Pair>>& per_thread = found_;
+    std::vector<PairList>& per_thread = found_;
     per_thread.resize(static_cast<size_t>(nthreads));
     search_candidates_.resize(static_cast<size_t>(nthreads));
     search_finds_.resize(static_cast<size_t>(nthreads));
     found_groups_.resize(static_cast<size_t>(nthreads));
     std::vector<size_t> offset(static_cast<size_t>(nthreads) + 1, 0);
+    std::vector<size_t> group_offset(static_cast<size_t>(nthreads) + 1, 0);
     const double skin = skin_;
     // One pass per thread over a run of whole bodies: it finds their pairs, sorts each body's, carries
     // their histories over and finds their groups, so that the threads meet only to place their lists
@@ -1532,9 +1599,14 @@ void System::rebuild() {
       // The team may have fewer threads than asked for (a region inside another team gets one): the
       // runs are cut for the threads that run, and no buffer left from an earlier build is gathered.
       const int team = omp_get_num_threads();
-      // Run k starts at the first body whose members start at or after a k-th share of the members.
+      // Run k is force block k of the last build where there is one for each thread, so that a thread
+      // writes the part of the list its force pass will walk; else it starts at the first body whose
+      // members start at or after a k-th share of the members.
+      const bool by_blocks = block_body_.size() == static_cast<size_t>(team) + 1 && !block_body_.empty() &&
+                             block_body_.back() == nb;
       const auto run_start = [&](int k) {
         if (k >= team) return nm;
+        if (by_blocks) return block_body_[k] < nb ? b_first_[block_body_[k]] : nm;
         const auto share = static_cast<int>(static_cast<std::int64_t>(nm) * k / team);
         const auto body = std::lower_bound(b_first_.begin(), b_first_.begin() + nb, share) - b_first_.begin();
         return body < nb ? b_first_[body] : nm;
@@ -1544,8 +1616,8 @@ void System::rebuild() {
       // own (the buffer of the last build, for its capacity), merged in after them. Not into per_thread
       // itself: the threads' vectors lie side by side there, and a push_back into one writes its end
       // pointer into the cache line the other threads' push_backs write too.
-      std::vector<Pair>& home = t == 0 ? fresh : per_thread[t];
-      std::vector<Pair> out;
+      PairList& home = t == 0 ? fresh : per_thread[t];
+      PairList out;
       out.swap(home);
       out.clear();
       // The candidates of the last member's cell and body: a clump's members lie next to each other
@@ -1611,9 +1683,10 @@ void System::rebuild() {
       {
         offset[1] = fresh.size();
         for (int k = 1; k < team; ++k) offset[k + 1] = offset[k] + per_thread[k].size();
-        fresh.resize(offset[team]);  // keeps the first thread's finds in place
-        pair_touch_.resize(offset[team]);
-        if (rolling_history_) pair_rolling_next_.assign(offset[team], Vec3::Zero());
+        resize_with_room(fresh,
+                         offset[team]);  // keeps the first thread's finds in place; the rest is written below
+        resize_with_room(pair_touch_, offset[team]);
+        if (rolling_history_) assign_with_room(pair_rolling_next_, offset[team], Vec3::Zero());
       }
       // Each thread merges its finds with the previous list into place (the first one's are there).
       {
@@ -1654,20 +1727,29 @@ void System::rebuild() {
         }
         b_wall_mask_[i] = mask;
       }
+      // The groups, each thread's after the ones before it, copied by the thread that found them.
 #pragma omp single
-      for (int k = 0; k < team; ++k)
-        for (const GroupInfo& info : found_groups_[k]) {
-          group_start_.push_back(info.start);
-          group_bodies_.push_back({info.body_a, info.body_b});
-          group_lane_spheres_.push_back(info.lane_spheres);
-        }
+      {
+        for (int k = 0; k < team; ++k) group_offset[k + 1] = group_offset[k] + found_groups_[k].size();
+        resize_with_room(group_start_, group_offset[team] + 1);  // and the end, pushed after the region
+        group_start_.resize(group_offset[team]);
+        resize_with_room(group_bodies_, group_offset[team]);
+        resize_with_room(group_lane_spheres_, group_offset[team]);
+      }
+      size_t h = group_offset[t];
+      for (const GroupInfo& info : found_groups_[t]) {
+        group_start_[h] = info.start;
+        group_bodies_[h] = {info.body_a, info.body_b};
+        group_lane_spheres_[h++] = static_cast<char>(info.lane_spheres);
+      }
     });
   }
   std::swap(pairs_, pairs_next_);
   std::swap(pair_rolling_, pair_rolling_next_);
-  pair_geometry_.resize(pairs_.size());
-  pair_stiffness_.resize(pairs_.size());  // written for each touching pair of a group before it is read
-  pair_touch_.resize(pairs_.size());
+  resize_with_room(pair_geometry_, pairs_.size());
+  resize_with_room(pair_stiffness_,
+                   pairs_.size());  // written for each touching pair of a group before it is read
+  resize_with_room(pair_touch_, pairs_.size());
   group_start_.push_back(static_cast<int>(pairs_.size()));
   lay_out_wall_slots(sorts_ != sorts_before || bodies_removed_);
   bodies_removed_ = false;
@@ -1675,6 +1757,7 @@ void System::rebuild() {
   m_pos_at_build_ = m_pos_;
   wall_moved_ = 0;
   needs_rebuild_ = false;
+  list_build_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 }
 
 void System::lay_out_wall_slots(bool bodies_moved_in_storage) {

@@ -13,6 +13,7 @@
 
 #include "dem/clump_template.hpp"
 #include "dem/contact_law.hpp"
+#include "dem/grow_without_writing.hpp"
 #include "dem/material.hpp"
 #include "dem/restitution.hpp"
 #include "dem/sphere_advance.hpp"
@@ -143,6 +144,9 @@ class System {
   // finish, summed over the passes and threads (0 on one thread). Against threads x wall time it is
   // the share of the team's time that a slower thread cost the others in the step's one meeting.
   double force_pass_wait_seconds() const { return pass_wait_seconds_; }
+  // Wall-clock seconds spent building neighbour lists (the spatial sort, the cell search, the carried
+  // histories, the wall candidates and the force blocks), summed over the builds.
+  double list_build_seconds() const { return list_build_seconds_; }
   std::size_t pair_list_size() const { return pairs_.size(); }
 
   // Parallel loop helper that honours settings().threads.
@@ -245,15 +249,19 @@ class System {
     const double ma = mass_[p.body_a], mb = mass_[p.body_b];
     return ma * mb / (ma + mb);
   }
-  std::vector<Pair> pairs_;
+  // The list's storage grows without writing its new pairs (see GrowWithoutWriting): each thread of the
+  // list build writes its own share once, instead of one thread value-initialising all of it first
+  // and the others then pulling every line of their shares from its cache.
+  using PairList = std::vector<Pair, GrowWithoutWriting<Pair>>;
+  PairList pairs_;
   // The rolling spring moment of each listed pair when the law has one (elastic-plastic rolling), else
   // empty; kept in step with pairs_ wherever pairs are built, carried, re-sorted or removed.
   bool rolling_history_ = false;
   std::vector<Vec3> pair_rolling_, pair_rolling_next_;
   // Scratch of the list build, kept between builds for its capacity: the next list, each thread's
   // finds, and the cell list (cell of each member, CSR of the members by cell).
-  std::vector<Pair> pairs_next_;
-  std::vector<std::vector<Pair>> found_;
+  PairList pairs_next_;
+  std::vector<PairList> found_;
   // What the force blocks need of a group, found where its first pair is built.
   struct GroupInfo {
     int start, body_a, body_b;
@@ -312,7 +320,8 @@ class System {
   // SystemSettings::balance_every), and how often they were drawn.
   std::vector<double> block_seconds_;
   std::int64_t balance_step_ = 0, block_draws_ = 0;
-  double pass_wait_seconds_ = 0;  // force_pass_wait_seconds()
+  double pass_wait_seconds_ = 0;   // force_pass_wait_seconds()
+  double list_build_seconds_ = 0;  // list_build_seconds()
   // The bodies of each thread, [blocks[k], blocks[k+1]): the force blocks, so that every body loop of
   // a step gives a thread the same bodies.
   const std::vector<int>& thread_blocks();
