@@ -7,8 +7,10 @@
 // 1: every journal written before the revision was recorded.
 // 2: the forces after a change from outside (first step, set_pose, add_body, remove_bodies) no longer
 //    wind the contact springs on by an extra step.
+// 3: the bodies are stored in slabs across the longest side of the box of the bodies in contact (was:
+//    of all bodies), which changes the order of the sums wherever the two boxes' longest sides differ.
 namespace demcal::dem {
 
-inline constexpr int kResultsRevision = 2;
+inline constexpr int kResultsRevision = 3;
 
 }  // namespace demcal::dem

@@ -1292,12 +1292,25 @@ void System::sort_bodies() {
     cell *= 1.5;
     dims = dims_for(cell);
   }
-  // The cells are numbered with the longest side of the bodies' box varying slowest. The threads'
-  // force blocks are runs of this order, so they meet on planes across the longest side, the smallest
-  // cuts: a settled bed is split into side-by-side halves, not a lower and an upper layer, and far
-  // fewer body pairs straddle two blocks.
+  // The cells are numbered with the longest side of the box of the bodies in contact varying slowest.
+  // The threads' force blocks are runs of this order, so they meet on planes across that side, the
+  // smallest cuts: a bed is split into side-by-side halves, not a lower and an upper layer, and far
+  // fewer body pairs straddle two blocks. The box is that of the bodies in contact, where most of a
+  // step's work lies: while a bed forms under a cloud of falling bodies, the cloud makes the box of
+  // all bodies tall, and a cut across its height put a thin bottom layer of the bed, costly with its
+  // floor contacts, against the rest (one thread then waited for the other's cross pairs at the start
+  // of most steps).
+  Vec3 busy_lo = Vec3::Constant(std::numeric_limits<double>::infinity()), busy_hi = -busy_lo;
+  int busy = 0;
+  for (int i = 0; i < nb; ++i)
+    if (b_contacts_[i] > 0) {
+      busy_lo = busy_lo.cwiseMin(pos_[i]);
+      busy_hi = busy_hi.cwiseMax(pos_[i]);
+      ++busy;
+    }
+  const Vec3 busy_extent = busy >= 2 ? Vec3(busy_hi - busy_lo) : extent;
   std::array<int, 3> axes{0, 1, 2};  // fastest to slowest
-  std::stable_sort(axes.begin(), axes.end(), [&](int a, int b) { return extent[a] < extent[b]; });
+  std::stable_sort(axes.begin(), axes.end(), [&](int a, int b) { return busy_extent[a] < busy_extent[b]; });
   std::vector<std::int64_t> key(nb);
   for (int i = 0; i < nb; ++i) {
     const Vec3 r = (pos_[i] - lo) / cell;
