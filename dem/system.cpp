@@ -285,15 +285,7 @@ struct System::Impl {
     }
   }
 
-  // The sphere batch also carries, in pair order among its contacts, the sides that the cross groups of
-  // the block's bodies a were given by another thread (cross lanes): added to body a's sum where the
-  // lane stands, so that the batch need not be computed and added before each such group (a block
-  // next to another has one every few dozen pairs, and each cost a partly empty batch).
-  struct SphereBatch : SphereContactBatch {
-    int cross_count = 0;
-    int cross_lane[kLanes];  // ascending
-    int cross_slot[kLanes];  // into pair_side_
-  };
+  using SphereBatch = SphereContactBatch;
   using MemberBatch = MemberContactBatch;
   // A thread's two batches. At most one holds contacts at a time: each is computed and added before a
   // contact goes into the other, so every body's sum keeps the pair order.
@@ -373,7 +365,7 @@ struct System::Impl {
 
   // The computed lanes back into the pairs' histories and their sides, in lane order (pair order).
   template <class Rolling, bool Accumulate, class Batch>
-  DEMCAL_ALWAYS_INLINE static void unstage(System& s, Batch& b) {
+  static void unstage(System& s, Batch& b) {
     if constexpr (Accumulate) {
       unstage_into_sums<Rolling>(s, b);
       return;
@@ -393,32 +385,15 @@ struct System::Impl {
   DEMCAL_ALWAYS_INLINE static void unstage_into_sums(System& s, Batch& b) {
     int streak = -1;
     BodySums sums_a;
-    const auto streak_of = [&](int body_a) -> BodySums& {
-      if (body_a != streak) {
+    for (int l = 0; l < b.count; ++l) {
+      const Pair& pr = store_history<Rolling>(s, b, l);
+      if (pr.body_a != streak) {
         if (streak >= 0) s.body_sums_[streak] = sums_a;
-        streak = body_a;
+        streak = pr.body_a;
         sums_a = s.body_sums_[streak];
       }
-      return sums_a;
-    };
-    const auto computed = [&](int l) {
-      const Pair& pr = store_history<Rolling>(s, b, l);
-      add_side(streak_of(pr.body_a), side_a(b, l));
+      add_side(sums_a, side_a(b, l));
       add_side(s.body_sums_[pr.body_b], side_b(b, l));
-    };
-    int cross_count = 0;
-    if constexpr (std::is_same_v<Batch, SphereBatch>) cross_count = b.cross_count;
-    if (cross_count == 0) {
-      for (int l = 0; l < b.count; ++l) computed(l);
-    } else if constexpr (std::is_same_v<Batch, SphereBatch>) {
-      // A cross lane adds the side its pair was given by body b's thread, and leaves the pair alone.
-      for (int l = 0, c = 0; l < b.count; ++l) {
-        if (c < cross_count && b.cross_lane[c] == l)
-          add_side(streak_of(s.pairs_[b.pair[l]].body_a), s.pair_side_[b.cross_slot[c++]]);
-        else
-          computed(l);
-      }
-      b.cross_count = 0;
     }
     if (streak >= 0) s.body_sums_[streak] = sums_a;
     b.count = 0;
@@ -429,16 +404,7 @@ struct System::Impl {
   template <class Law, bool Accumulate>
   [[gnu::noinline]] static void flush_spheres(const PairContext& cx, System& s, SphereBatch& b) {
     if (b.count == 0) return;
-    if (b.cross_count == b.count) {  // nothing to compute
-      unstage<typename Law::rolling, Accumulate>(s, b);
-      return;
-    }
-    for (int l = 0, c = 0; l < b.count; ++l) {
-      // A cross lane's body b belongs to another thread, which may be moving it.
-      if (c < b.cross_count && b.cross_lane[c] == l) {
-        ++c;
-        continue;
-      }
+    for (int l = 0; l < b.count; ++l) {
       const Pair& pr = s.pairs_[b.pair[l]];
       const Vec3 dv = s.vel_[pr.body_a] - s.vel_[pr.body_b];
       b.radius_sum[l] = pr.radius_sum, b.radius_eff[l] = s.radius_eff(pr), b.radius_b[l] = s.m_radius_[pr.b];
@@ -626,33 +592,21 @@ struct System::Impl {
         }
         continue;
       }
-      if (s.group_cross_[g]) {
-        // The group's bodies from its record: its first pair's line was last written by the other thread.
-        await_cross(s, s.group_bodies_[g][1], evaluation, ready);
-        const int side0 = s.group_side_[g];
-        if constexpr (kLaneLaw<Law>) {
-          flush_members<Law, true>(cx, s, members);
-          for (int p = p0; p < p1; ++p) {
-            if (!s.pair_touch_[p]) continue;
-            const int l = batch.count++;
-            batch.pair[l] = p;
-            batch.cross_lane[batch.cross_count] = l;
-            batch.cross_slot[batch.cross_count++] = 2 * (side0 + p - p0);
-            if (batch.count == SphereBatch::kLanes) flush_spheres<Law, true>(cx, s, batch);
-          }
-        } else {
-          BodySums& sums = s.body_sums_[s.group_bodies_[g][0]];
-          for (int p = p0; p < p1; ++p)
-            if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(side0 + p - p0)]);
-        }
-        continue;
-      }
       flush_spheres<Law, true>(cx, s, batch);
       flush_members<Law, true>(cx, s, members);
-      if (p1 - p0 == 1)
-        lone_pair<Law, true>(cx, s, p0, -1);
-      else
-        pair_group<Law, true>(cx, s, p0, p1, -1);
+      if (!s.group_cross_[g]) {
+        if (p1 - p0 == 1)
+          lone_pair<Law, true>(cx, s, p0, -1);
+        else
+          pair_group<Law, true>(cx, s, p0, p1, -1);
+        continue;
+      }
+      // The group's bodies from its record: its first pair's line was last written by the other thread.
+      await_cross(s, s.group_bodies_[g][1], evaluation, ready);
+      BodySums& sums = s.body_sums_[s.group_bodies_[g][0]];
+      const int side0 = s.group_side_[g];
+      for (int p = p0; p < p1; ++p)
+        if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(side0 + p - p0)]);
     }
     flush_spheres<Law, true>(cx, s, batch);
     flush_members<Law, true>(cx, s, members);
@@ -845,7 +799,7 @@ struct System::Impl {
       WallScratch& scratch = impl.thread_scratch[t]->walls;
       Batches& batches = impl.thread_scratch[t]->batches;
       // Empty after every pass that ended; not after one that threw.
-      batches.spheres.count = batches.spheres.cross_count = batches.members.count = 0;
+      batches.spheres.count = batches.members.count = 0;
       auto start = nblocks > 1 ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
       // First the cross groups whose body b lies in this thread's blocks: those bodies' sums start with
       // them, and they wait on nothing. Through the same lanes as the groups inside the blocks, so that
