@@ -1230,10 +1230,18 @@ void System::sort_bodies() {
   if (nb < 2) return;
   double cell = 0;
   for (const auto& t : templates_) cell = std::max(cell, 2 * t.bounding_radius);
+  // The box of all bodies, for the cells, and that of the bodies in contact, for the cells' order.
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (const Vec3& p : pos_) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
+  Vec3 busy_lo = lo, busy_hi = hi;
+  int busy = 0;
+  for (int i = 0; i < nb; ++i) {
+    lo = lo.cwiseMin(pos_[i]);
+    hi = hi.cwiseMax(pos_[i]);
+    if (b_contacts_[i] > 0) {
+      busy_lo = busy_lo.cwiseMin(pos_[i]);
+      busy_hi = busy_hi.cwiseMax(pos_[i]);
+      ++busy;
+    }
   }
   const Vec3 extent = hi - lo;
   auto dims_for = [&](double c) {
@@ -1254,14 +1262,6 @@ void System::sort_bodies() {
   // all bodies tall, and a cut across its height put a thin bottom layer of the bed, costly with its
   // floor contacts, against the rest (one thread then waited for the other's cross pairs at the start
   // of most steps).
-  Vec3 busy_lo = Vec3::Constant(std::numeric_limits<double>::infinity()), busy_hi = -busy_lo;
-  int busy = 0;
-  for (int i = 0; i < nb; ++i)
-    if (b_contacts_[i] > 0) {
-      busy_lo = busy_lo.cwiseMin(pos_[i]);
-      busy_hi = busy_hi.cwiseMax(pos_[i]);
-      ++busy;
-    }
   const Vec3 busy_extent = busy >= 2 ? Vec3(busy_hi - busy_lo) : extent;
   std::array<int, 3> axes{0, 1, 2};  // fastest to slowest
   std::stable_sort(axes.begin(), axes.end(), [&](int a, int b) { return busy_extent[a] < busy_extent[b]; });
@@ -1569,8 +1569,7 @@ void System::rebuild() {
       // Run k is force block k of the last build where there is one for each thread, so that a thread
       // writes the part of the list its force pass will walk; else it starts at the first body whose
       // members start at or after a k-th share of the members.
-      const bool by_blocks = block_body_.size() == static_cast<size_t>(team) + 1 && !block_body_.empty() &&
-                             block_body_.back() == nb;
+      const bool by_blocks = block_body_.size() == static_cast<size_t>(team) + 1 && block_body_.back() == nb;
       const auto run_start = [&](int k) {
         if (k >= team) return nm;
         if (by_blocks) return block_body_[k] < nb ? b_first_[block_body_[k]] : nm;
@@ -1650,8 +1649,8 @@ void System::rebuild() {
       {
         offset[1] = fresh.size();
         for (int k = 1; k < team; ++k) offset[k + 1] = offset[k] + per_thread[k].size();
-        resize_with_room(fresh,
-                         offset[team]);  // keeps the first thread's finds in place; the rest is written below
+        // Keeps the first thread's finds in place; each thread writes the rest of its share below.
+        resize_with_room(fresh, offset[team]);
         resize_with_room(pair_touch_, offset[team]);
         if (rolling_history_) assign_with_room(pair_rolling_next_, offset[team], Vec3::Zero());
       }
@@ -1714,8 +1713,8 @@ void System::rebuild() {
   std::swap(pairs_, pairs_next_);
   std::swap(pair_rolling_, pair_rolling_next_);
   resize_with_room(pair_geometry_, pairs_.size());
-  resize_with_room(pair_stiffness_,
-                   pairs_.size());  // written for each touching pair of a group before it is read
+  // pair_stiffness_ is written for each touching pair of a group before it is read.
+  resize_with_room(pair_stiffness_, pairs_.size());
   resize_with_room(pair_touch_, pairs_.size());
   group_start_.push_back(static_cast<int>(pairs_.size()));
   lay_out_wall_slots(sorts_ != sorts_before || bodies_removed_);
