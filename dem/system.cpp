@@ -1498,10 +1498,24 @@ void System::rebuild() {
   // The histories are carried over by a sorted merge with the previous list (sorted as built, and kept
   // in order by a removal of bodies; only a re-sort of the bodies, made above, can change its order).
   if (sorts_ != sorts_before && !std::is_sorted(pairs_.begin(), pairs_.end(), key_less)) {
-    std::vector<int> order(pairs_.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int x, int y) { return key_less(pairs_[x], pairs_[y]); });
-    permute(pairs_, order);
+    // A counting sort by body a, then each body's few pairs by the rest of the key: the keys are
+    // distinct, so the order is the one a comparison sort of the whole list gives, without its
+    // comparisons of scattered pairs.
+    std::vector<int> order(pairs_.size()), run_start(static_cast<size_t>(nb) + 1, 0);
+    for (const Pair& p : pairs_) ++run_start[p.body_a + 1];
+    for (int i = 0; i < nb; ++i) run_start[i + 1] += run_start[i];
+    {
+      std::vector<int> fill(run_start.begin(), run_start.end() - 1);
+      for (size_t k = 0; k < pairs_.size(); ++k) order[fill[pairs_[k].body_a]++] = static_cast<int>(k);
+    }
+    for (int i = 0; i < nb; ++i)
+      std::sort(order.begin() + run_start[i], order.begin() + run_start[i + 1],
+                [&](int x, int y) { return key_less(pairs_[x], pairs_[y]); });
+    // Into the spare list (the next build's buffer, emptied below): a copy of the list in fresh
+    // memory was paged in anew at every re-sort, and cost more than the sort.
+    resize_with_room(pairs_next_, pairs_.size());
+    for (size_t k = 0; k < order.size(); ++k) pairs_next_[k] = pairs_[order[k]];
+    std::swap(pairs_, pairs_next_);
     permute(pair_rolling_, order);  // the spring moments follow their pairs (empty for other laws)
   }
   // The new list is built in the buffers of the last build (kept for their capacity: a list of tens of
@@ -1659,7 +1673,10 @@ void System::rebuild() {
         const size_t q0 = offset[t], n = offset[t + 1] - q0;
         const Pair* const src = t == 0 ? fresh.data() : per_thread[t].data();
         Pair* const dst = fresh.data() + q0;
-        std::vector<GroupInfo>& groups = found_groups_[t];
+        // Into a vector of its own, swapped back after: as for the finds, a push_back into
+        // found_groups_[t] would write its end pointer into the line the other threads' push_backs write.
+        std::vector<GroupInfo> groups;
+        groups.swap(found_groups_[t]);
         groups.clear();
         auto j = n > 0 ? std::lower_bound(pairs_.begin(), pairs_.end(), src[0], key_less) : pairs_.end();
         for (size_t q = 0; q < n; ++q) {
@@ -1677,6 +1694,7 @@ void System::rebuild() {
                                        p.spheres && !(coeffs_[p.coeff].restitution_velocity_scale > 0)});
           dst[q] = p;
         }
+        groups.swap(found_groups_[t]);
       }
       // Candidate walls per body: the wall comes within the skin of the body's bounding sphere (the
       // geometry's own query, so an infinite plane is a candidate only for bodies near it).
