@@ -202,8 +202,7 @@ struct System::Impl {
 
   // Force of one touching pair; `share` is its stiffness share of the body-pair mass. Writes what the
   // pair adds to each of its two bodies.
-  // Accumulate: add into the bodies' sums (a group inside one block); else write pair_side_ at `side`
-  // (a cross group).
+  // Accumulate: add into the bodies' sums (a group inside one block); else a cross group (see put_sides).
   template <class Law, bool Accumulate>
   DEMCAL_ALWAYS_INLINE static void pair_contact(const PairContext& cx, int p, Pair& pr, const PairGeometry& g,
                                                 double share, int side) {
@@ -304,19 +303,20 @@ struct System::Impl {
     return kLaneLaw<Law> && !(s.coeffs_[s.pairs_[p0].coeff].restitution_velocity_scale > 0);
   }
 
-  // What pair p adds to its bodies: into their sums (Accumulate: a group inside one block) or into
-  // pair_side_ at its cross slot `side` (a cross group, read back in pair order by each body's block).
+  // What pair p adds to its bodies: into their sums (Accumulate: a group inside one block), or for a
+  // cross group body b's side into its sum and body a's into pair_side_ at the pair's slot `side`, read
+  // back in pair order by body a's block. A body b's sum starts with its cross pairs, all of whose bodies
+  // a lie in earlier blocks, and its thread computes them first and in pair order: their sides go in
+  // where the pair order puts them.
   template <bool Accumulate>
   DEMCAL_ALWAYS_INLINE static void put_sides(System& s, int p, int side, const PairSide& side_a,
                                              const PairSide& side_b) {
-    if constexpr (Accumulate) {
-      const Pair& pr = s.pairs_[p];
+    const Pair& pr = s.pairs_[p];
+    if constexpr (Accumulate)
       add_side(s.body_sums_[pr.body_a], side_a);
-      add_side(s.body_sums_[pr.body_b], side_b);
-    } else {
-      s.pair_side_[2 * static_cast<size_t>(side)] = side_a;
-      s.pair_side_[2 * static_cast<size_t>(side) + 1] = side_b;
-    }
+    else
+      s.pair_side_[static_cast<size_t>(side)] = side_a;
+    add_side(s.body_sums_[pr.body_b], side_b);
   }
 
   // Lane l's spins and history, which both batch kinds read alike. Only the elastic-plastic rolling
@@ -554,8 +554,8 @@ struct System::Impl {
     ready = k;
   }
 
-  // The pair sums of block k's bodies, in pair index order: the incoming cross sides, then the block's
-  // own groups (a cross group adds its stored side of body a). Groups in_lanes go through the sphere
+  // The pair sums of block k's bodies, in pair index order (their cross pairs as body b are already
+  // in): the block's own groups (a cross group adds its stored side of body a). Groups in_lanes go through the sphere
   // or the member batch; a batch is computed and added before a contact goes anywhere else, so the
   // order of every sum stays the pair order.
   template <class Law>
@@ -564,14 +564,6 @@ struct System::Impl {
     SphereBatch& batch = batches.spheres;
     MemberBatch& members = batches.members;
     int ready = -1;
-    // Every body's sums are zero here: gather_body empties those it read something from.
-    for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
-      BodySums& sums = s.body_sums_[i];
-      for (int q = s.incoming_start_[i]; q < s.incoming_start_[i + 1]; ++q) {
-        const int p = s.incoming_pairs_[q];
-        if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(s.incoming_sides_[q]) + 1]);
-      }
-    }
     for (int g = s.block_group_[k]; g < s.block_group_[k + 1]; ++g) {
       if constexpr (kLaneLaw<Law>) {
         if (const int end = s.sphere_run_end_[g]; end > g) {
@@ -606,7 +598,7 @@ struct System::Impl {
       BodySums& sums = s.body_sums_[s.group_bodies_[g][0]];
       const int side0 = s.group_side_[g];
       for (int p = p0; p < p1; ++p)
-        if (s.pair_touch_[p]) add_side(sums, s.pair_side_[2 * static_cast<size_t>(side0 + p - p0)]);
+        if (s.pair_touch_[p]) add_side(sums, s.pair_side_[static_cast<size_t>(side0 + p - p0)]);
     }
     flush_spheres<Law, true>(cx, s, batch);
     flush_members<Law, true>(cx, s, members);
@@ -1415,19 +1407,15 @@ void System::build_force_blocks() {
   }
   block_body_.push_back(nb);
   block_group_.push_back(ng);
-  // Cross groups and each body's incoming cross pairs.
+  // Cross groups.
   assign_with_room(group_cross_, static_cast<size_t>(ng), char{0});
   cross_groups_.clear();
-  incoming_start_.assign(static_cast<size_t>(nb) + 1, 0);
   for (int k = 0; k < nblocks; ++k)
     for (int h = block_group_[k]; h < block_group_[k + 1]; ++h) {
-      const int body_b = group_bodies_[h][1];
-      if (body_b < block_body_[k + 1]) continue;
+      if (group_bodies_[h][1] < block_body_[k + 1]) continue;
       group_cross_[h] = 1;
       cross_groups_.push_back(h);
-      incoming_start_[body_b + 1] += group_start_[h + 1] - group_start_[h];
     }
-  for (int i = 0; i < nb; ++i) incoming_start_[i + 1] += incoming_start_[i];
   // The cross groups by the block of their body b (ascending in each).
   cross_block_start_.assign(static_cast<size_t>(nblocks) + 1, 0);
   for (const int h : cross_groups_) ++cross_block_start_[Impl::block_of(*this, group_bodies_[h][1]) + 1];
@@ -1446,17 +1434,7 @@ void System::build_force_blocks() {
     group_side_[h] = sides;
     sides += group_start_[h + 1] - group_start_[h];
   }
-  resize_with_room(pair_side_, 2 * static_cast<size_t>(sides));
-  // Each body's incoming cross pairs and their side slots, in ascending pair order.
-  assign_with_room(incoming_pairs_, static_cast<size_t>(incoming_start_[nb]), 0);
-  assign_with_room(incoming_sides_, incoming_pairs_.size(), 0);
-  std::vector<int> fill(incoming_start_.begin(), incoming_start_.end() - 1);
-  for (const int h : cross_groups_)
-    for (int p = group_start_[h]; p < group_start_[h + 1]; ++p) {
-      const int q = fill[group_bodies_[h][1]]++;
-      incoming_pairs_[q] = p;
-      incoming_sides_[q] = group_side_[h] + (p - group_start_[h]);
-    }
+  resize_with_room(pair_side_, static_cast<size_t>(sides));
   // Runs of lone sphere pairs with a constant restitution inside each block (the whole list of a bed of
   // spheres), which the contact loop walks pair by pair without looking at each group.
   resize_with_room(sphere_run_end_, static_cast<size_t>(ng));

@@ -279,8 +279,9 @@ class System {
   // Force blocks, one per thread: block k holds bodies [block_body_[k], block_body_[k+1]) (contiguous
   // in spatial order, about equal shares of the listed pairs) and the groups whose body a is among
   // them, [block_group_[k], block_group_[k+1]). A group whose body b lies in a later block is a cross
-  // group: it is computed first, by the thread of its body b's block, and writes what it adds to each
-  // body (pair_side_); then each thread sums into its own block's bodies only. Every body's sum is added
+  // group: it is computed first, by the thread of its body b's block, which adds its side of body b
+  // straight into that body's sum and stores the side of body a (pair_side_); then each thread sums into
+  // its own block's bodies only. Every body's sum is added
   // up in pair index order whatever the blocks, so the results are the same bits for any number of
   // threads, and one thread (one block, no cross group) adds every pair straight into its bodies' sums.
   std::vector<int> block_body_, block_group_;
@@ -293,15 +294,10 @@ class System {
   // Per group g: the end of the run of lone sphere pairs in lanes (not cross, constant restitution) in
   // its block that starts at g, or g itself if g is not such a pair.
   std::vector<int> sphere_run_end_;
-  // Per body: the cross pairs in which it is body b (CSR, ascending pair index); their sides come
-  // first in its sum, because their body a lies in an earlier block.
-  std::vector<int> incoming_start_, incoming_pairs_;
-  std::vector<int> incoming_sides_;  // the side slot of each incoming pair
   // Per group: the side slot of its first pair if it is a cross group (its pairs' slots follow on), -1
   // otherwise.
   std::vector<int> group_side_;
-  // What one touching cross pair adds to one of its bodies: entries 2s (body of a) and 2s + 1 (body of
-  // b), where s is the pair's side slot (group_side_, incoming_sides_).
+  // What one touching cross pair adds to its body a, at the pair's side slot (group_side_).
   using PairSide = ContactSide;
   std::vector<PairSide> pair_side_;
   struct BodySums {
