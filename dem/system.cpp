@@ -631,7 +631,7 @@ struct System::Impl {
   struct WallScratch {
     std::vector<WallHit> hits;
     std::vector<WallTouch> touches;
-    std::array<double, kMaxWalls> stiffness_sum;  // of the first num_walls() entries
+    std::array<double, kMaxWalls> stiffness_sum;  // of the walls a body touches (see wall_contacts)
     std::array<WallSlot, kWallSlots> old_slots;
   };
   // What one thread writes over and over in a force pass besides the bodies of its blocks. Made once
@@ -693,7 +693,9 @@ struct System::Impl {
       s.b_wall_contacts_[i] = 0;
       return;
     }
-    std::fill(stiffness_sum.begin(), stiffness_sum.begin() + nw, 0.0);
+    // Only the walls touched are summed (a fill of all nw entries was a call to memset per body at a
+    // wall, 2 % of a bed's step).
+    for (const Touch& t : touches) stiffness_sum[t.wall] = 0.0;
     for (const Touch& t : touches) stiffness_sum[t.wall] += t.stiffness;
     Vec3 f = Vec3::Zero(), tq = Vec3::Zero(), tr = Vec3::Zero();
     const Vec3 wi = s.omega_[i];
