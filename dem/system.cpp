@@ -141,13 +141,7 @@ struct System::Impl {
   using PairGeometry = System::PairGeometry;
   using PairSide = System::PairSide;
   using BodySums = System::BodySums;
-  // The forces of the state, and with advance_h > 0 the next step's advance, for up to `steps` steps
-  // in one parallel region (see forces).
-  struct Pass {
-    double d2;           // the largest squared member displacement since the last list build
-    std::int64_t steps;  // steps made
-  };
-  using Kernel = Pass (*)(System&, double advance_h, std::int64_t steps);
+  using Kernel = double (*)(System&, double);
   Kernel force_kernel = nullptr;
   // The evaluation whose cross groups of block k are done, one cache line per block: the thread of
   // block k sets it once it has computed them, and a thread whose block holds body a of one of them
@@ -159,11 +153,6 @@ struct System::Impl {
   std::int64_t evaluation = 0;
   // When each thread of the last force pass finished its part (System::force_pass_wait_seconds).
   std::vector<std::chrono::steady_clock::time_point> pass_end;
-  // Each thread's largest squared member displacement in the last force pass, a line each.
-  struct alignas(64) Moved {
-    double d2 = 0;
-  };
-  std::vector<Moved> moved;
   std::vector<double> beta_table_e, beta_table_b;  // for velocity-dependent restitution
 
   double damping_of(double e) const {
@@ -566,8 +555,8 @@ struct System::Impl {
   }
 
   // The pair sums of block k's bodies, in pair index order (their cross pairs as body b are already
-  // in): the block's own groups (a cross group adds its stored side of body a). Groups in_lanes go through
-  // the sphere or the member batch; a batch is computed and added before a contact goes anywhere else, so the
+  // in): the block's own groups (a cross group adds its stored side of body a). Groups in_lanes go through the sphere
+  // or the member batch; a batch is computed and added before a contact goes anywhere else, so the
   // order of every sum stays the pair order.
   template <class Law>
   static void block_pairs(const PairContext& cx, System& s, int k, Batches& batches,
@@ -775,20 +764,13 @@ struct System::Impl {
   // cross group that reads the block's bodies is done before the block's own pass gets past it. The
   // threads meet once per step, and a block that is light on contacts but heavy on bodies evens out
   // with one that is the other way round. Returns the largest squared member displacement since the
-  // last list build (0 without the advance) and the steps made.
-  //
-  // With the advance, System::end_fused_step ends each step made and says whether the next one, up
-  // to `steps` in all, follows in the same region (its list holds, nothing looks at its state first):
-  // the threads then meet at two barriers per step instead of at the start and the end of a region
-  // (libgomp took 2 us to start a region's second thread and about 7 us to end it, per step of the
-  // two-thread bed).
+  // last list build (0 without the advance).
   template <class Law>
-  static Pass forces(System& s, double advance_h, std::int64_t steps) {
+  static double forces(System& s, double advance_h) {
     const PairContext context{&s, s.materials_.size(), s.spring_dt_, s.settings_.rolling_arm};
     const int nw = s.num_walls();
     const int nblocks = static_cast<int>(s.block_body_.size()) - 1;
-    Pass pass{0.0, 0};
-    bool go_on = true;
+    double d2 = 0;
     const SphereMotion sphere_motion = s.sphere_motion();
     Impl& impl = *s.impl_;
     if (impl.cross_done.size() != static_cast<size_t>(nblocks))
@@ -798,9 +780,7 @@ struct System::Impl {
     const auto team_size = static_cast<size_t>(std::max(1, s.settings_.threads));
     if (impl.thread_scratch.size() < team_size) impl.thread_scratch.resize(team_size);
     if (nblocks > 1) impl.pass_end.assign(team_size, {});
-    impl.moved.assign(team_size, {});
-    ++impl.evaluation;
-    ++s.force_regions_;
+    const std::int64_t evaluation = ++impl.evaluation;
     parallel_region(s.settings_.threads, [&] {
       // Each thread's own copies of what every contact and body reads: the originals lie in the calling
       // thread's stack, on lines its own calls below may write.
@@ -814,76 +794,62 @@ struct System::Impl {
       Batches& batches = impl.thread_scratch[t]->batches;
       // Empty after every pass that ended; not after one that threw.
       batches.spheres.count = batches.members.count = 0;
-      for (;;) {
-        const std::int64_t evaluation = impl.evaluation;
-        auto start = nblocks > 1 ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
-        // First the cross groups whose body b lies in this thread's blocks: those bodies' sums start with
-        // them, and they wait on nothing. Through the same lanes as the groups inside the blocks, so that
-        // a pair gives the same bits whichever it is (the lanes and the scalar path agree only as far as
-        // Eigen's operation order is fixed, which it is in the default build, not in every build).
-        for (int k = t; k < nblocks; k += team)
-          for (int c = s.cross_block_start_[k]; c < s.cross_block_start_[k + 1]; ++c) {
-            const int g = s.cross_by_block_[c];
-            const int p0 = s.group_start_[g], p1 = s.group_start_[g + 1];
-            const int side0 = s.group_side_[g];
-            if (in_lanes<Law>(s, p0)) {
-              if (p1 - p0 == 1 && s.pairs_[p0].spheres)
-                batch_sphere_pair<Law, false>(cx, s, p0, batches.spheres, side0);
-              else
-                batch_member_group<Law, false>(cx, s, p0, p1, batches.members, side0);
-              continue;
-            }
-            pair_group<Law, false>(cx, s, p0, p1, side0);
+      auto start = nblocks > 1 ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+      // First the cross groups whose body b lies in this thread's blocks: those bodies' sums start with
+      // them, and they wait on nothing. Through the same lanes as the groups inside the blocks, so that
+      // a pair gives the same bits whichever it is (the lanes and the scalar path agree only as far as
+      // Eigen's operation order is fixed, which it is in the default build, not in every build).
+      for (int k = t; k < nblocks; k += team)
+        for (int c = s.cross_block_start_[k]; c < s.cross_block_start_[k + 1]; ++c) {
+          const int g = s.cross_by_block_[c];
+          const int p0 = s.group_start_[g], p1 = s.group_start_[g + 1];
+          const int side0 = s.group_side_[g];
+          if (in_lanes<Law>(s, p0)) {
+            if (p1 - p0 == 1 && s.pairs_[p0].spheres)
+              batch_sphere_pair<Law, false>(cx, s, p0, batches.spheres, side0);
+            else
+              batch_member_group<Law, false>(cx, s, p0, p1, batches.members, side0);
+            continue;
           }
-        flush_spheres<Law, false>(cx, s, batches.spheres);
-        flush_members<Law, false>(cx, s, batches.members);
-        for (int k = t; k < nblocks; k += team)
-          impl.cross_done[k].evaluation.store(evaluation, std::memory_order_release);
-        // Then the blocks. A block reaches its own cross groups (its bodies a, near the next block) last,
-        // so the thread that computed them has long finished: the threads meet once per step, at its end.
-        double moved = 0;
-        for (int k = t; k < nblocks; k += team) {
-          block_pairs<Law>(cx, s, k, batches, evaluation);
-          for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
-            gather_body(s, i);
-            // Most bodies are far from every wall and touched none last time: nothing to do (a call
-            // for each of them cost a tenth of the wall search).
-            if (nw > 0 && (s.b_wall_mask_[i] | static_cast<std::uint64_t>(s.b_wall_contacts_[i])) != 0)
-              wall_contacts<Law>(s, i, scratch);
-          }
-          if (advance_h > 0)
-            moved = std::max(
-                moved, s.advance_block(motion, s.block_body_[k], s.block_body_[k + 1], advance_h, true));
-          if (nblocks > 1) {
-            const auto now = std::chrono::steady_clock::now();
-            s.block_seconds_[k] += std::chrono::duration<double>(now - start).count();
-            start = now;
-          }
+          pair_group<Law, false>(cx, s, p0, p1, side0);
         }
-        // `start` is the end of this thread's last block (or the pass's start if it had none).
-        if (nblocks > 1) impl.pass_end[t] = start;
-        impl.moved[t].d2 = moved;
-#pragma omp barrier
-#pragma omp single
-        {
-          pass.d2 = 0;
-          for (const Moved& m : impl.moved) pass.d2 = std::max(pass.d2, m.d2);
-          ++pass.steps;
-          if (nblocks > 1) {
-            const auto last = *std::max_element(impl.pass_end.begin(), impl.pass_end.end());
-            for (const auto& end : impl.pass_end)
-              if (end != std::chrono::steady_clock::time_point{})
-                s.pass_wait_seconds_ += std::chrono::duration<double>(last - end).count();
-          }
-          // A pass with the advance ends each of its steps; one without (compute_forces) leaves that
-          // to its caller.
-          go_on = advance_h > 0 && s.end_fused_step(std::sqrt(pass.d2), steps - pass.steps);
-          if (go_on) ++impl.evaluation;
+      flush_spheres<Law, false>(cx, s, batches.spheres);
+      flush_members<Law, false>(cx, s, batches.members);
+      for (int k = t; k < nblocks; k += team)
+        impl.cross_done[k].evaluation.store(evaluation, std::memory_order_release);
+      // Then the blocks. A block reaches its own cross groups (its bodies a, near the next block) last,
+      // so the thread that computed them has long finished: the threads meet once per step, at its end.
+      double moved = 0;
+      for (int k = t; k < nblocks; k += team) {
+        block_pairs<Law>(cx, s, k, batches, evaluation);
+        for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
+          gather_body(s, i);
+          // Most bodies are far from every wall and touched none last time: nothing to do (a call
+          // for each of them cost a tenth of the wall search).
+          if (nw > 0 && (s.b_wall_mask_[i] | static_cast<std::uint64_t>(s.b_wall_contacts_[i])) != 0)
+            wall_contacts<Law>(s, i, scratch);
         }
-        if (!go_on) break;
+        if (advance_h > 0)
+          moved = std::max(moved,
+                           s.advance_block(motion, s.block_body_[k], s.block_body_[k + 1], advance_h, true));
+        if (nblocks > 1) {
+          const auto now = std::chrono::steady_clock::now();
+          s.block_seconds_[k] += std::chrono::duration<double>(now - start).count();
+          start = now;
+        }
       }
+      // `start` is the end of this thread's last block (or the pass's start if it had none).
+      if (nblocks > 1) impl.pass_end[t] = start;
+#pragma omp critical(demcal_forces_moved)
+      d2 = std::max(d2, moved);
     });
-    return pass;
+    if (nblocks > 1) {
+      const auto last = *std::max_element(impl.pass_end.begin(), impl.pass_end.end());
+      for (const auto& end : impl.pass_end)
+        if (end != std::chrono::steady_clock::time_point{})
+          s.pass_wait_seconds_ += std::chrono::duration<double>(last - end).count();
+    }
+    return d2;
   }
 
   // Empties the wall slots of body i's members. Used slots are packed from the front of each member's
@@ -1852,34 +1818,11 @@ void System::compute_forces(bool kinematics_ready) {
     resize_kinematics();
     for_each_body_by_block([this](int i) { body_kinematics(i, rotation_of(i)); });
   }
-  impl_->force_kernel(*this, 0.0, 1);  // needs the force blocks of the last list build
+  impl_->force_kernel(*this, 0.0);  // needs the force blocks of the last list build
 }
 
-std::int64_t System::forces_then_advance(double h, std::int64_t steps, double& moved) {
-  const Impl::Pass pass = impl_->force_kernel(*this, h, steps);  // kinematics of this step are ready
-  moved = std::sqrt(pass.d2);
-  return pass.steps;
-}
-
-void System::end_step() {
-  if (settings_.threads > 1 && settings_.balance_every > 0 &&
-      step_count_ - balance_step_ >= settings_.balance_every)
-    rebalance();
-  time_ += dt_;
-  ++step_count_;
-}
-
-bool System::check_due() const {
-  return settings_.check_every > 0 && (step_count_ + 1) % settings_.check_every == 0;
-}
-
-bool System::end_fused_step(double moved, std::int64_t steps_left) {
-  end_step();
-  // The next step follows in the same pass only if step() would make it so: it is advanced with its
-  // forces (it is not the last step of the call, and no check looks at its state), its list holds,
-  // and no wall moves (a moving wall is advanced at the top of each step).
-  if (steps_left < 2 || check_due() || needs_rebuild_ || moved + wall_moved_ > 0.5 * skin_) return false;
-  return std::none_of(walls_.begin(), walls_.end(), [](const Wall& w) { return w.is_moving(); });
+double System::forces_then_advance(double h) {
+  return std::sqrt(impl_->force_kernel(*this, h));  // kinematics of this step are ready
 }
 
 void System::kick_body(int i, double h, const Mat3& r) {
@@ -2016,25 +1959,26 @@ void System::step(std::int64_t n) {
   // opening half kick, the drift, the members) was already made at the end of the previous force pass.
   bool advanced = false;
   double moved = 0;
-  for (std::int64_t s = 0; s < n;) {
+  for (std::int64_t s = 0; s < n; ++s) {
     if (!advanced) moved = advance_bodies(h, false);
     for (size_t w = 0; w < walls_.size(); ++w)
       if (walls_[w].is_moving()) wall_moved_ = std::max(wall_moved_, walls_[w].advance(h, wall_extent_[w]));
     if (needs_rebuild_ || moved + wall_moved_ > 0.5 * skin_) rebuild();
-    const bool check = check_due();
+    const bool check = settings_.check_every > 0 && (step_count_ + 1) % settings_.check_every == 0;
     // The next step's advance follows the forces in the same pass unless the state is looked at first
-    // (a check, or the end of this call), which needs the closing half kick alone. The steps after it
-    // may follow in the same pass too, each ended there (end_fused_step).
+    // (a check, or the end of this call), which needs the closing half kick alone.
     advanced = s + 1 < n && !check;
-    if (advanced) {
-      s += forces_then_advance(h, n - s, moved);
-      continue;
-    }
-    compute_forces(true);
-    end_step();
-    kick(0.5 * h);
+    if (advanced)
+      moved = forces_then_advance(h);
+    else
+      compute_forces(true);
+    if (settings_.threads > 1 && settings_.balance_every > 0 &&
+        step_count_ - balance_step_ >= settings_.balance_every)
+      rebalance();
+    time_ += h;
+    ++step_count_;
+    if (!advanced) kick(0.5 * h);
     if (check) check_state();
-    ++s;
   }
 }
 

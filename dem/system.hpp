@@ -140,9 +140,6 @@ class System {
   // Times the threads' force blocks were drawn: at every list build, and between builds when the
   // threads' measured times drifted apart.
   std::int64_t force_block_draws() const { return block_draws_; }
-  // Parallel regions the force passes took: one per step or fewer, where steps follow each other in
-  // one region (see step()).
-  std::int64_t force_regions() const { return force_regions_; }
   // Thread-seconds spent at the end of the force passes waiting for the last thread of the team to
   // finish, summed over the passes and threads (0 on one thread). Against threads x wall time it is
   // the share of the team's time that a slower thread cost the others in the step's one meeting.
@@ -191,15 +188,8 @@ class System {
   double advance_block(const SphereMotion& motion, int i0, int i1, double h, bool close_previous);
   SphereMotion sphere_motion();  // views of the arrays a sphere's step reads and writes
   // The forces of this step and then, in the same parallel pass, the next step's advance by h (with
-  // the closing half kick merged in), and so on for up to `steps` steps while end_fused_step lets the
-  // next one follow; returns the steps made (each ended by end_step) and sets `moved`, how far a member
-  // has moved at most since the last build.
-  std::int64_t forces_then_advance(double h, std::int64_t steps, double& moved);
-  void end_step();         // rebalances the threads' blocks when due, and moves the clock on by a step
-  bool check_due() const;  // the state is checked at the end of the next step (check_every)
-  // Ends a step made by forces_then_advance; true if the next step, already advanced, may follow in
-  // the same pass, `steps_left` counting it.
-  bool end_fused_step(double moved, std::int64_t steps_left);
+  // the closing half kick merged in); returns how far a member has moved at most since the last build.
+  double forces_then_advance(double h);
 
   MaterialTable materials_;
   SystemSettings settings_;
@@ -325,7 +315,7 @@ class System {
   // Time each thread spent on its force block since the blocks were last drawn (see
   // SystemSettings::balance_every), and how often they were drawn.
   std::vector<double> block_seconds_;
-  std::int64_t balance_step_ = 0, block_draws_ = 0, force_regions_ = 0;
+  std::int64_t balance_step_ = 0, block_draws_ = 0;
   double pass_wait_seconds_ = 0;   // force_pass_wait_seconds()
   double list_build_seconds_ = 0;  // list_build_seconds()
   // The bodies of each thread, [blocks[k], blocks[k+1]): the force blocks, so that every body loop of

@@ -186,7 +186,7 @@ TEST_CASE("a rolling cylinder stops where the energy balance says", "[dem][clump
 
 TEST_CASE("one, two and three threads give identical trajectories", "[dem][threads]") {
   std::size_t cross = 0;
-  std::int64_t draws = 0, builds = 0, regions = 0;
+  std::int64_t draws = 0, builds = 0;
   double wait = 0, wall = 0;  // the threads' end-of-pass waits and the wall time of the steps
   // The second set re-draws the threads' blocks from their measured times after every step that did
   // not build the list, so that the blocks change while contacts and their histories persist.
@@ -217,7 +217,6 @@ TEST_CASE("one, two and three threads give identical trajectories", "[dem][threa
     wait = s.force_pass_wait_seconds();
     draws = s.force_block_draws();
     builds = s.neighbor_rebuilds();
-    regions = s.force_regions();
     std::vector<double> state;
     for (int i = 0; i < s.num_bodies(); ++i)
       for (int k = 0; k < 3; ++k)
@@ -234,12 +233,8 @@ TEST_CASE("one, two and three threads give identical trajectories", "[dem][threa
     // steps took.
     CHECK(wait > 0);
     CHECK(wait < threads * wall);
-    INFO("threads " << threads << " draws " << draws << " builds " << builds << " regions " << regions);
+    INFO("threads " << threads << " draws " << draws << " builds " << builds);
     if (redraw) CHECK(draws > builds + 1000);  // re-drawn between builds (4000 steps, about 2000 builds)
-    // The steps between two builds follow each other in one force region (with the re-draws in it),
-    // and each build starts one.
-    CHECK(regions < builds + 200);
-    CHECK(regions >= builds);
     REQUIRE(one.size() == many.size());
     for (size_t i = 0; i < one.size(); ++i) CHECK(one[i] == many[i]);
   }
