@@ -555,9 +555,9 @@ struct System::Impl {
   }
 
   // The pair sums of block k's bodies, in pair index order (their cross pairs as body b are already
-  // in): the block's own groups (a cross group adds its stored side of body a). Groups in_lanes go through the sphere
-  // or the member batch; a batch is computed and added before a contact goes anywhere else, so the
-  // order of every sum stays the pair order.
+  // in): the block's own groups (a cross group adds its stored side of body a). Groups in_lanes go
+  // through the sphere or the member batch; a batch is computed and added before a contact goes
+  // anywhere else, so the order of every sum stays the pair order.
   template <class Law>
   static void block_pairs(const PairContext& cx, System& s, int k, Batches& batches,
                           std::int64_t evaluation) {

@@ -280,10 +280,10 @@ class System {
   // in spatial order, about equal shares of the listed pairs) and the groups whose body a is among
   // them, [block_group_[k], block_group_[k+1]). A group whose body b lies in a later block is a cross
   // group: it is computed first, by the thread of its body b's block, which adds its side of body b
-  // straight into that body's sum and stores the side of body a (pair_side_); then each thread sums into
-  // its own block's bodies only. Every body's sum is added
-  // up in pair index order whatever the blocks, so the results are the same bits for any number of
-  // threads, and one thread (one block, no cross group) adds every pair straight into its bodies' sums.
+  // straight into that body's sum and stores the side of body a (pair_side_); then each thread sums
+  // into its own block's bodies only. Every body's sum is added up in pair index order whatever the
+  // blocks, so the results are the same bits for any number of threads, and one thread (one block, no
+  // cross group) adds every pair straight into its bodies' sums.
   std::vector<int> block_body_, block_group_;
   std::vector<int> cross_groups_;  // ascending
   // The cross groups by the block of their body b: [cross_block_start_[k], cross_block_start_[k + 1]) of
