@@ -176,7 +176,7 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void sphere_contact
     LawInput in;
     in.normal = n;
     in.overlap = overlap;
-    in.radius_eff = b.radius_eff[l];
+    in.radius_eff = b.radius_a[l] * b.radius_b[l] / b.radius_sum[l];  // System::radius_eff
     in.sqrt_rd = std::sqrt(in.radius_eff * overlap);
     // Lever arms along the normal and the relative velocity of the contact point (sphere_sides).
     const double ra_contact = b.radius_sum[l] - b.radius_b[l] - 0.5 * overlap;
@@ -189,7 +189,8 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void sphere_contact
     const double across_b = rb_contact * std::sqrt(max0_first(1.0 - cb * cb));
     in.arm_a = (!arm_across_spin | (b.spin_a[l] == 0)) ? ra_contact : across_a;
     in.arm_b = (!arm_across_spin | (b.spin_b[l] == 0)) ? rb_contact : across_b;
-    in.sqrt_rd_mass = std::sqrt(in.sqrt_rd * b.mass_eff[l]);
+    const double mass_eff = b.mass_a[l] * b.mass_b[l] / (b.mass_a[l] + b.mass_b[l]);  // System::mass_eff
+    in.sqrt_rd_mass = std::sqrt(in.sqrt_rd * mass_eff);
     LawHistory h = history<Rolling>(b, l);
     const LawOutput out = law<Rolling, Cohesion>(coeffs[b.coeff[l]], in, h, dt);
     // Torques of the tangential force: -ra' n x F on a and -rb' n x F on b.

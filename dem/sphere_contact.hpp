@@ -152,10 +152,11 @@ struct SphereContactBatch {
   int pair[kLanes];   // the caller's index of each contact
   int side[kLanes];   // and where the caller keeps what it adds to its bodies, if it keeps it apart
   int coeff[kLanes];  // into the coefficient table
-  // Inputs: centre offset a - b and its square, the pair's radii and reduced mass, the bodies' motion
-  // (velocity difference a - b, angular velocities, spin axes and rates).
+  // Inputs: centre offset a - b and its square, the pair's radii and the bodies' masses, the bodies'
+  // motion (velocity difference a - b, angular velocities, spin axes and rates). R* and the reduced mass
+  // are formed in the lanes: two scalar divisions per contact were a sixth of the staging's time.
   alignas(64) double dx[kLanes], dy[kLanes], dz[kLanes], d2[kLanes];
-  alignas(64) double radius_sum[kLanes], radius_eff[kLanes], radius_b[kLanes], mass_eff[kLanes];
+  alignas(64) double radius_sum[kLanes], radius_a[kLanes], radius_b[kLanes], mass_a[kLanes], mass_b[kLanes];
   alignas(64) double dvx[kLanes], dvy[kLanes], dvz[kLanes];
   alignas(64) double wax[kLanes], way[kLanes], waz[kLanes], wbx[kLanes], wby[kLanes], wbz[kLanes];
   alignas(64) double axx[kLanes], axy[kLanes], axz[kLanes], bxx[kLanes], bxy[kLanes], bxz[kLanes];

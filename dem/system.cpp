@@ -407,8 +407,8 @@ struct System::Impl {
     for (int l = 0; l < b.count; ++l) {
       const Pair& pr = s.pairs_[b.pair[l]];
       const Vec3 dv = s.vel_[pr.body_a] - s.vel_[pr.body_b];
-      b.radius_sum[l] = pr.radius_sum, b.radius_eff[l] = s.radius_eff(pr), b.radius_b[l] = s.m_radius_[pr.b];
-      b.mass_eff[l] = s.mass_eff(pr);
+      b.radius_sum[l] = pr.radius_sum, b.radius_a[l] = s.m_radius_[pr.a], b.radius_b[l] = s.m_radius_[pr.b];
+      b.mass_a[l] = s.mass_[pr.body_a], b.mass_b[l] = s.mass_[pr.body_b];
       b.dvx[l] = dv.x(), b.dvy[l] = dv.y(), b.dvz[l] = dv.z();
       stage_spins_and_history<typename Law::rolling>(s, b.pair[l], b, l);
     }

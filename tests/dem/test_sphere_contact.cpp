@@ -21,6 +21,7 @@ struct Case {
   SpherePair pair;
   ContactHistory history;
   int coeff;
+  double radius_a, mass_a, mass_b;  // what the lanes take in place of R* and the reduced mass
 };
 
 std::vector<PairCoefficients> coefficient_table() {
@@ -62,7 +63,9 @@ Case random_case(std::mt19937_64& rng, const std::vector<PairCoefficients>& tabl
   p.axis_b = spin_b ? Vec3(p.omega_b / p.spin_b) : Vec3::Zero();
   p.radius_sum = ra + rb;
   p.radius_b = rb;
-  p.mass_eff = 1e-6 * (0.5 + unit(rng));
+  c.radius_a = ra;
+  c.mass_a = 1e-6 * (0.5 + unit(rng)), c.mass_b = 1e-6 * (0.5 + unit(rng));
+  p.mass_eff = c.mass_a * c.mass_b / (c.mass_a + c.mass_b);
   p.coeffs = &table[c.coeff];
   // Fresh contacts, springs within the Coulomb cap and springs far beyond it (sliding).
   if (unit(rng) < 0.3) {
@@ -106,9 +109,8 @@ void put(SphereContactBatch& b, int l, const Case& c) {
   const SpherePair& p = c.pair;
   b.coeff[l] = c.coeff;
   b.dx[l] = c.d.x(), b.dy[l] = c.d.y(), b.dz[l] = c.d.z(), b.d2[l] = c.d2;
-  b.radius_sum[l] = p.radius_sum, b.radius_b[l] = p.radius_b, b.mass_eff[l] = p.mass_eff;
-  const double ra = p.radius_sum - p.radius_b;
-  b.radius_eff[l] = ra * p.radius_b / p.radius_sum;
+  b.radius_sum[l] = p.radius_sum, b.radius_a[l] = c.radius_a, b.radius_b[l] = p.radius_b;
+  b.mass_a[l] = c.mass_a, b.mass_b[l] = c.mass_b;
   b.dvx[l] = p.velocity_difference.x(), b.dvy[l] = p.velocity_difference.y(),
   b.dvz[l] = p.velocity_difference.z();
   b.wax[l] = p.omega_a.x(), b.way[l] = p.omega_a.y(), b.waz[l] = p.omega_a.z();
@@ -143,8 +145,7 @@ void check_law(RollingArm arm_mode) {
     for (int l = 0; l < fill; ++l) {
       Case& c = cases[l];
       SphereOverlap g;
-      const double ra = c.pair.radius_sum - c.pair.radius_b;
-      overlap_geometry(c.d, c.d2, c.pair.radius_sum, ra * c.pair.radius_b / c.pair.radius_sum, g);
+      overlap_geometry(c.d, c.d2, c.pair.radius_sum, c.radius_a * c.pair.radius_b / c.pair.radius_sum, g);
       ContactSide a, b;
       const double shear_before = c.history.shear.norm();
       sphere_sides<Law>(
