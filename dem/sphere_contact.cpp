@@ -235,9 +235,45 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void member_contact
   }
 }
 
+template <class Rolling, class Cohesion>
+__attribute__((target_clones("avx512f", "avx2", "default"))) void wall_contact_lanes(
+    WallContactBatch& b, const PairCoefficients* coeffs, double dt, bool arm_across_spin) {
+  using namespace lanes;
+#pragma GCC ivdep
+  for (int l = 0; l < WallContactBatch::kLanes; ++l) {
+    LawInput in;
+    in.normal = {b.nx[l], b.ny[l], b.nz[l]};
+    in.overlap = b.overlap[l];
+    in.radius_eff = b.radius_eff[l];
+    in.sqrt_rd = b.sqrt_rd[l];
+    const V3 r{b.rx[l], b.ry[l], b.rz[l]};
+    in.omega_a = {b.wax[l], b.way[l], b.waz[l]};
+    in.omega_b = {b.wbx[l], b.wby[l], b.wbz[l]};
+    in.axis_a = {b.axx[l], b.axy[l], b.axz[l]};
+    in.axis_b = {0.0, 0.0, 0.0};
+    in.relative_velocity =
+        (V3{b.vax[l], b.vay[l], b.vaz[l]} + cross(in.omega_a, r)) - V3{b.vwx[l], b.vwy[l], b.vwz[l]};
+    in.arm_a = arm(r, in.axis_a, b.spin_a[l], arm_across_spin);
+    in.arm_b = 0.0;
+    in.sqrt_rd_mass = std::sqrt(in.sqrt_rd * b.mass_eff[l]);
+    LawHistory h = history<Rolling>(b, l);
+    const LawOutput out = law<Rolling, Cohesion>(coeffs[b.coeff[l]], in, h, dt);
+    b.shx[l] = h.shear.x, b.shy[l] = h.shear.y, b.shz[l] = h.shear.z;
+    if constexpr (kRollingSpring<Rolling>) {
+      b.rtx[l] = h.rolling_torque.x, b.rty[l] = h.rolling_torque.y, b.rtz[l] = h.rolling_torque.z;
+      b.erx[l] = out.elastic_rolling_torque_a.x, b.ery[l] = out.elastic_rolling_torque_a.y,
+      b.erz[l] = out.elastic_rolling_torque_a.z;
+    }
+    b.impact[l] = h.impact_speed;
+    b.fx[l] = out.force_on_a.x, b.fy[l] = out.force_on_a.y, b.fz[l] = out.force_on_a.z;
+    b.rax[l] = out.rolling_torque_a.x, b.ray[l] = out.rolling_torque_a.y, b.raz[l] = out.rolling_torque_a.z;
+  }
+}
+
 #define DEMCAL_CONTACT_LANES(R, C)                                                                      \
   template void sphere_contact_lanes<R, C>(SphereContactBatch&, const PairCoefficients*, double, bool); \
-  template void member_contact_lanes<R, C>(MemberContactBatch&, const PairCoefficients*, double, bool);
+  template void member_contact_lanes<R, C>(MemberContactBatch&, const PairCoefficients*, double, bool); \
+  template void wall_contact_lanes<R, C>(WallContactBatch&, const PairCoefficients*, double, bool);
 DEMCAL_CONTACT_LANES(NoRolling, NoCohesion)
 DEMCAL_CONTACT_LANES(NoRolling, LinearCohesion)
 DEMCAL_CONTACT_LANES(ConstantDirectionalTorqueRolling, NoCohesion)

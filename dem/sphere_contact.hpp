@@ -144,6 +144,45 @@ DEMCAL_ALWAYS_INLINE inline void member_sides(const MemberPair& mp, const Sphere
   add_spring_moment<Law>(out, side_a, side_b);
 }
 
+// What a touching contact of a body's member with a wall needs besides its overlap (unit normal from
+// the wall to the member, depth, sqrt(R* depth), R* = the member's radius).
+struct WallPair {
+  Vec3 arm;               // from the body's centre of mass to the contact point
+  Vec3 vel, omega, axis;  // the body's velocity, angular velocity and spin axis
+  double spin;            // |omega|
+  Vec3 wall_velocity;     // the wall's at the contact point
+  Vec3 wall_omega;        // the wall's angular velocity
+  double mass_eff;        // the body's mass times the contact's stiffness share
+  const PairCoefficients* coeffs;
+};
+
+// What a member's contact with a wall gives its body: the force, and the rolling-resistance torque and
+// the rolling spring's moment in `out`; the torque of the force is wp.arm x F. The wall takes no
+// rolling torque.
+template <class Law, class DampingOf>
+DEMCAL_ALWAYS_INLINE inline void wall_side(const WallPair& wp, const SphereOverlap& g, double dt,
+                                           RollingArm arm_mode, ContactHistory& history, DampingOf damping_of,
+                                           ContactOutput& out) {
+  ContactInput in;
+  in.overlap = g.overlap;
+  in.sqrt_rd = g.sqrt_rd;
+  in.normal = g.normal;
+  in.relative_velocity = wp.vel + wp.omega.cross(wp.arm) - wp.wall_velocity;
+  in.omega_a = wp.omega;
+  in.omega_b = wp.wall_omega;
+  in.axis_a = wp.axis;
+  in.axis_b = Vec3::Zero();
+  in.arm_a = arm(wp.arm, in.axis_a, wp.spin, arm_mode);
+  in.arm_b = 0;
+  in.radius_eff = g.radius_eff;
+  in.mass_eff = wp.mass_eff;
+  in.sqrt_rd_mass = std::sqrt(g.sqrt_rd * in.mass_eff);
+  in.dt = dt;
+  in.coeffs = wp.coeffs;
+  in.b_is_wall = true;
+  Law::compute(in, history, out, damping_of);
+}
+
 // --- Lane form -------------------------------------------------------------------------------------
 
 struct SphereContactBatch {
@@ -195,6 +234,29 @@ struct MemberContactBatch {
   alignas(64) double tbx[kLanes], tby[kLanes], tbz[kLanes], rbx[kLanes], rby[kLanes], rbz[kLanes];
 };
 
+// Touching members of bodies (a) and walls (b), with the touch found: the lane form of the engine's wall
+// contact, whose relative velocity is that of the member's contact point less the wall's there and
+// whose wall takes no rolling torque. The body's torque of the force, arm x F, is left to the caller.
+struct WallContactBatch {
+  static constexpr int kLanes = 8;
+  int count = 0;
+  int coeff[kLanes];
+  // Inputs: the overlap (unit normal from the wall to the member, depth, sqrt(R* depth), R* = the
+  // member's radius), the body's mass times the contact's stiffness share, the arm from the body's centre
+  // of mass to the contact point, the body's motion and the wall's at the contact point.
+  alignas(64) double nx[kLanes], ny[kLanes], nz[kLanes], overlap[kLanes], sqrt_rd[kLanes], radius_eff[kLanes];
+  alignas(64) double mass_eff[kLanes], rx[kLanes], ry[kLanes], rz[kLanes];
+  alignas(64) double vax[kLanes], vay[kLanes], vaz[kLanes], vwx[kLanes], vwy[kLanes], vwz[kLanes];
+  alignas(64) double wax[kLanes], way[kLanes], waz[kLanes], wbx[kLanes], wby[kLanes], wbz[kLanes];
+  alignas(64) double axx[kLanes], axy[kLanes], axz[kLanes], spin_a[kLanes];
+  alignas(64) double shx[kLanes], shy[kLanes], shz[kLanes], rtx[kLanes], rty[kLanes], rtz[kLanes];
+  alignas(64) double impact[kLanes];
+  // Outputs: on the body the force, the rolling-resistance torque and the rolling spring's moment
+  // (elastic-plastic law only).
+  alignas(64) double fx[kLanes], fy[kLanes], fz[kLanes], rax[kLanes], ray[kLanes], raz[kLanes];
+  alignas(64) double erx[kLanes], ery[kLanes], erz[kLanes];
+};
+
 // All kLanes lanes of the batch; arm_across_spin is RollingArm::kAcrossSpin. Defined in
 // sphere_contact.cpp for the rolling and cohesion laws of the engine, compiled for each vector width the
 // machine may offer and chosen when the program loads.
@@ -206,5 +268,9 @@ void sphere_contact_lanes(SphereContactBatch& b, const PairCoefficients* coeffs,
 template <class Rolling, class Cohesion>
 void member_contact_lanes(MemberContactBatch& b, const PairCoefficients* coeffs, double dt,
                           bool arm_across_spin);
+
+// The wall contacts of the batch.
+template <class Rolling, class Cohesion>
+void wall_contact_lanes(WallContactBatch& b, const PairCoefficients* coeffs, double dt, bool arm_across_spin);
 
 }  // namespace demcal::dem

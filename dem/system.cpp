@@ -627,12 +627,25 @@ struct System::Impl {
     Vec3 normal, point;
     double overlap, sqrt_rd, stiffness;
   };
+  // A thread's wall contacts waiting for the lanes, with where each one's results go, and the sums of the
+  // body whose contacts are being added: a body's contacts are consecutive lanes, perhaps of two batches,
+  // and they go into its force, torque and rolling torque when its last one is computed.
+  struct WallBatch {
+    static constexpr int kLanes = WallContactBatch::kLanes;
+    WallContactBatch lanes;
+    int body[kLanes];
+    int slot[kLanes];   // into wall_slots_
+    bool last[kLanes];  // the body's last wall contact
+    int streak = -1;    // the body being summed
+    Vec3 force, torque, rolling;
+  };
   // Per-thread scratch of the wall contact search.
   struct WallScratch {
     std::vector<WallHit> hits;
     std::vector<WallTouch> touches;
     std::array<double, kMaxWalls> stiffness_sum;  // of the walls a body touches (see wall_contacts)
     std::array<WallSlot, kWallSlots> old_slots;
+    WallBatch batch;
   };
   // What one thread writes over and over in a force pass besides the bodies of its blocks. Made once
   // per thread and kept, so the pass allocates nothing, and aligned so that none of it shares a cache
@@ -644,7 +657,72 @@ struct System::Impl {
   };
   std::vector<std::unique_ptr<ThreadScratch>> thread_scratch;
 
-  // Wall contacts of body i, added to its force and torque after the member pairs.
+  // Computes the batch's wall contacts and puts them into their slots and bodies, in lane order: a body's
+  // sums start from zero at its first contact and go into its force and torque after its last, as on the
+  // scalar path.
+  template <class Law>
+  static void flush_walls(System& s, WallBatch& w) {
+    WallContactBatch& b = w.lanes;
+    if (b.count == 0) return;
+    wall_contact_lanes<typename Law::rolling, typename Law::cohesion>(
+        b, s.coeffs_.data(), s.spring_dt_, s.settings_.rolling_arm == RollingArm::kAcrossSpin);
+    for (int l = 0; l < b.count; ++l) {
+      WallSlot& slot = s.wall_slots_[static_cast<size_t>(w.slot[l])];
+      slot.history.shear = Vec3(b.shx[l], b.shy[l], b.shz[l]);
+      if constexpr (Law::has_elastic_rolling)
+        slot.history.rolling_torque = Vec3(b.rtx[l], b.rty[l], b.rtz[l]);
+      slot.history.impact_speed = b.impact[l];
+      const Vec3 force(b.fx[l], b.fy[l], b.fz[l]);
+      slot.force = force;
+      // ContactOutput's spring moment, zero for the other rolling laws (and added all the same: a -0 of
+      // the torque becomes +0 on the scalar path too).
+      const Vec3 spring = Law::has_elastic_rolling ? Vec3(b.erx[l], b.ery[l], b.erz[l]) : Vec3::Zero();
+      if (w.body[l] != w.streak) {
+        w.streak = w.body[l];
+        w.force = w.torque = w.rolling = Vec3::Zero();
+      }
+      w.force += force;
+      w.torque += Vec3(b.rx[l], b.ry[l], b.rz[l]).cross(force) + spring;
+      w.rolling += Vec3(b.rax[l], b.ray[l], b.raz[l]);
+      if (w.last[l]) {
+        const int i = w.body[l];
+        s.force_[i] += w.force;
+        s.torque_[i] += w.torque;
+        s.rolling_torque_[i] += w.rolling;
+        w.streak = -1;
+      }
+    }
+    b.count = 0;
+  }
+
+  // Wall contact t of body i into the lanes, its history from `slot`, the lane's results to go there.
+  static void batch_wall_contact(System& s, int i, const WallTouch& t, int coeff, const Vec3& arm_i,
+                                 double mass_eff, int slot, WallBatch& w) {
+    WallContactBatch& b = w.lanes;
+    const int l = b.count++;
+    const Wall& wall = s.walls_[t.wall];
+    const WallSlot& held = s.wall_slots_[static_cast<size_t>(slot)];
+    b.coeff[l] = coeff, w.body[l] = i, w.slot[l] = slot, w.last[l] = false;
+    b.nx[l] = t.normal.x(), b.ny[l] = t.normal.y(), b.nz[l] = t.normal.z();
+    b.overlap[l] = t.overlap, b.sqrt_rd[l] = t.sqrt_rd, b.radius_eff[l] = s.m_radius_[t.member];
+    b.mass_eff[l] = mass_eff;
+    b.rx[l] = arm_i.x(), b.ry[l] = arm_i.y(), b.rz[l] = arm_i.z();
+    const Vec3 &v = s.vel_[i], vw = wall.velocity_at(t.point);
+    b.vax[l] = v.x(), b.vay[l] = v.y(), b.vaz[l] = v.z(), b.vwx[l] = vw.x(), b.vwy[l] = vw.y(),
+    b.vwz[l] = vw.z();
+    const Vec3 &wa = s.omega_[i], &ww = wall.motion().angular_velocity, &axis = s.omega_axis_[i];
+    b.wax[l] = wa.x(), b.way[l] = wa.y(), b.waz[l] = wa.z(), b.wbx[l] = ww.x(), b.wby[l] = ww.y(),
+    b.wbz[l] = ww.z();
+    b.axx[l] = axis.x(), b.axy[l] = axis.y(), b.axz[l] = axis.z(), b.spin_a[l] = s.omega_norm_[i];
+    const ContactHistory& h = held.history;
+    b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
+    b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
+    b.impact[l] = h.impact_speed;
+  }
+
+  // Wall contacts of body i, added to its force and torque after the member pairs. Through the lanes
+  // where the law has a lane form (then they reach the body when the thread's wall batch is computed,
+  // before the block's bodies advance), else one at a time.
   template <class Law>
   [[gnu::noinline]] static void wall_contacts(System& s, int i, WallScratch& scratch) {
     const int nw = s.num_walls();
@@ -697,12 +775,18 @@ struct System::Impl {
     // wall, 2 % of a bed's step).
     for (const Touch& t : touches) stiffness_sum[t.wall] = 0.0;
     for (const Touch& t : touches) stiffness_sum[t.wall] += t.stiffness;
+    // The lanes hold a constant restitution only.
+    bool lanes = kLaneLaw<Law>;
+    for (const Touch& t : touches)
+      lanes &= !(s.coeffs_[s.mat_[i] * nm + s.walls_[t.wall].material()].restitution_velocity_scale > 0);
+    WallBatch& batch = scratch.batch;
     Vec3 f = Vec3::Zero(), tq = Vec3::Zero(), tr = Vec3::Zero();
     const Vec3 wi = s.omega_[i];
     size_t next = 0;
     for (int m = m0; m < m1; ++m) {
-      WallSlot* slots =
-          &s.wall_slots_[static_cast<size_t>(s.b_wall_slot_[i]) + static_cast<size_t>(m - m0) * kWallSlots];
+      const size_t first_slot =
+          static_cast<size_t>(s.b_wall_slot_[i]) + static_cast<size_t>(m - m0) * kWallSlots;
+      WallSlot* slots = &s.wall_slots_[first_slot];
       // Used slots are packed from the front: only those hold histories to carry over.
       int old_used = 0;
       while (old_used < kWallSlots && slots[old_used].wall >= 0) ++old_used;
@@ -720,25 +804,26 @@ struct System::Impl {
             slot.history = old_slots[k].history;
         const Wall& wall = s.walls_[t.wall];
         const Vec3 arm_i = t.point - s.pos_[i];
-        ContactInput in;
-        in.overlap = t.overlap;
-        in.sqrt_rd = t.sqrt_rd;
-        in.normal = t.normal;
-        in.relative_velocity = s.vel_[i] + wi.cross(arm_i) - wall.velocity_at(t.point);
-        in.omega_a = wi;
-        in.omega_b = wall.motion().angular_velocity;
-        in.axis_a = s.omega_axis_[i];
-        in.axis_b = Vec3::Zero();
-        in.arm_a = arm(arm_i, in.axis_a, s.omega_norm_[i], arm_mode);
-        in.arm_b = 0;
-        in.radius_eff = s.m_radius_[m];
-        in.mass_eff = s.mass_[i] * (stiffness_sum[t.wall] > 0 ? t.stiffness / stiffness_sum[t.wall] : 0);
-        in.sqrt_rd_mass = std::sqrt(t.sqrt_rd * in.mass_eff);
-        in.dt = dt;
-        in.coeffs = &s.coeffs_[s.mat_[i] * nm + wall.material()];
-        in.b_is_wall = true;
+        const double mass_eff =
+            s.mass_[i] * (stiffness_sum[t.wall] > 0 ? t.stiffness / stiffness_sum[t.wall] : 0);
+        if (lanes) {
+          if (batch.lanes.count == WallBatch::kLanes) flush_walls<Law>(s, batch);
+          batch_wall_contact(s, i, t, s.mat_[i] * nm + wall.material(), arm_i, mass_eff,
+                             static_cast<int>(first_slot) + used - 1, batch);
+          continue;
+        }
+        const WallPair wp{arm_i,
+                          s.vel_[i],
+                          wi,
+                          s.omega_axis_[i],
+                          s.omega_norm_[i],
+                          wall.velocity_at(t.point),
+                          wall.motion().angular_velocity,
+                          mass_eff,
+                          &s.coeffs_[s.mat_[i] * nm + wall.material()]};
         ContactOutput out;
-        Law::compute(in, slot.history, out, damping);
+        wall_side<Law>(wp, SphereOverlap{t.normal, t.overlap, s.m_radius_[m], t.sqrt_rd}, dt, arm_mode,
+                       slot.history, damping, out);
         slot.force = out.force_on_a;
         f += out.force_on_a;
         tq += arm_i.cross(out.force_on_a) + out.elastic_rolling_torque_a;
@@ -748,9 +833,15 @@ struct System::Impl {
       }
       for (int k = used; k < old_used; ++k) slots[k] = WallSlot{};
     }
-    s.force_[i] += f;
-    s.torque_[i] += tq;
-    s.rolling_torque_[i] += tr;
+    if (lanes) {
+      // The body's contacts are the batch's last lanes (a full batch is computed before a lane is added,
+      // not after, so that the last one is still there to be marked).
+      batch.last[batch.lanes.count - 1] = true;
+    } else {
+      s.force_[i] += f;
+      s.torque_[i] += tq;
+      s.rolling_torque_[i] += tr;
+    }
     s.b_wall_contacts_[i] = static_cast<int>(touches.size());
     s.b_contacts_[i] += static_cast<int>(touches.size());
   }
@@ -793,7 +884,8 @@ struct System::Impl {
       WallScratch& scratch = impl.thread_scratch[t]->walls;
       Batches& batches = impl.thread_scratch[t]->batches;
       // Empty after every pass that ended; not after one that threw.
-      batches.spheres.count = batches.members.count = 0;
+      batches.spheres.count = batches.members.count = scratch.batch.lanes.count = 0;
+      scratch.batch.streak = -1;
       auto start = nblocks > 1 ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
       // First the cross groups whose body b lies in this thread's blocks: those bodies' sums start with
       // them, and they wait on nothing. Through the same lanes as the groups inside the blocks, so that
@@ -829,6 +921,7 @@ struct System::Impl {
           if (nw > 0 && (s.b_wall_mask_[i] | static_cast<std::uint64_t>(s.b_wall_contacts_[i])) != 0)
             wall_contacts<Law>(s, i, scratch);
         }
+        flush_walls<Law>(s, scratch.batch);
         if (advance_h > 0)
           moved = std::max(moved,
                            s.advance_block(motion, s.block_body_[k], s.block_body_[k + 1], advance_h, true));

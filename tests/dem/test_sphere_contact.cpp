@@ -289,3 +289,116 @@ TEST_CASE("member contact lanes give the scalar law's bits", "[contact][lanes]")
   check_member_law<ElasticPlasticRolling, NoCohesion>(arm);
   check_member_law<ElasticPlasticRolling, LinearCohesion>(arm);
 }
+
+namespace {
+
+// One random member touching a wall, in the scalar form's terms.
+struct WallCase {
+  SphereOverlap g;
+  WallPair pair;
+  ContactHistory history;
+  int coeff;
+};
+
+WallCase random_wall_case(std::mt19937_64& rng, const std::vector<PairCoefficients>& table) {
+  std::uniform_real_distribution<double> u(-1, 1), unit(0, 1);
+  WallCase c;
+  const double r = 3e-4 + 1e-3 * unit(rng);
+  c.g.normal = Vec3(u(rng), u(rng), u(rng)).normalized();
+  c.g.overlap = 0.05 * r * unit(rng);
+  c.g.radius_eff = r;
+  c.g.sqrt_rd = std::sqrt(r * c.g.overlap);
+  c.coeff = unit(rng) < 0.5 ? 0 : 1;
+  WallPair& p = c.pair;
+  const int kind = static_cast<int>(6 * unit(rng));
+  p.arm = -(r - 0.5 * c.g.overlap) * c.g.normal +
+          (kind == 4 ? Vec3::Zero() : Vec3(5e-3 * Vec3(u(rng), u(rng), u(rng))));
+  p.vel = 0.5 * Vec3(u(rng), u(rng), u(rng));
+  p.omega = kind == 1 ? Vec3::Zero() : Vec3(50 * Vec3(u(rng), u(rng), u(rng)));
+  p.spin = p.omega.norm();
+  p.axis = p.spin > 0 ? Vec3(p.omega / p.spin) : Vec3::Zero();
+  // A wall standing still (most), translating, or turning.
+  p.wall_velocity = kind == 2 ? Vec3(0.1 * Vec3(u(rng), u(rng), u(rng))) : Vec3::Zero();
+  p.wall_omega = kind == 3 ? Vec3(2 * Vec3(u(rng), u(rng), u(rng))) : Vec3::Zero();
+  p.mass_eff = 1e-5 * (0.5 + unit(rng)) * (kind == 5 ? 0.25 : 1.0);  // a stiffness share
+  p.coeffs = &table[c.coeff];
+  if (unit(rng) < 0.3) {
+    c.history = ContactHistory{};
+  } else {
+    c.history.shear = (unit(rng) < 0.5 ? 1e-7 : 1e-3) * Vec3(u(rng), u(rng), u(rng));
+    c.history.rolling_torque = (unit(rng) < 0.5 ? 1e-9 : 1e-4) * Vec3(u(rng), u(rng), u(rng));
+    c.history.impact_speed = unit(rng);
+  }
+  return c;
+}
+
+void put_wall(WallContactBatch& b, int l, const WallCase& c) {
+  const WallPair& p = c.pair;
+  b.coeff[l] = c.coeff;
+  b.nx[l] = c.g.normal.x(), b.ny[l] = c.g.normal.y(), b.nz[l] = c.g.normal.z();
+  b.overlap[l] = c.g.overlap, b.sqrt_rd[l] = c.g.sqrt_rd, b.radius_eff[l] = c.g.radius_eff;
+  b.mass_eff[l] = p.mass_eff;
+  b.rx[l] = p.arm.x(), b.ry[l] = p.arm.y(), b.rz[l] = p.arm.z();
+  b.vax[l] = p.vel.x(), b.vay[l] = p.vel.y(), b.vaz[l] = p.vel.z();
+  b.vwx[l] = p.wall_velocity.x(), b.vwy[l] = p.wall_velocity.y(), b.vwz[l] = p.wall_velocity.z();
+  b.wax[l] = p.omega.x(), b.way[l] = p.omega.y(), b.waz[l] = p.omega.z();
+  b.wbx[l] = p.wall_omega.x(), b.wby[l] = p.wall_omega.y(), b.wbz[l] = p.wall_omega.z();
+  b.axx[l] = p.axis.x(), b.axy[l] = p.axis.y(), b.axz[l] = p.axis.z(), b.spin_a[l] = p.spin;
+  const ContactHistory& h = c.history;
+  b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
+  b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
+  b.impact[l] = h.impact_speed;
+}
+
+template <class Rolling, class Cohesion>
+void check_wall_law(RollingArm arm_mode) {
+  using Law = ContactLaw<HertzNormal, MindlinHistoryTangential, Rolling, Cohesion>;
+  const auto table = coefficient_table();
+  std::mt19937_64 rng(1222);
+  const double dt = 1e-6;
+  int contacts = 0, sliding = 0, mismatches = 0;
+  for (int round = 0; round < 300; ++round) {
+    const int fill = 1 + round % WallContactBatch::kLanes;
+    WallContactBatch batch{};
+    std::vector<WallCase> cases;
+    for (int l = 0; l < fill; ++l) {
+      cases.push_back(random_wall_case(rng, table));
+      put_wall(batch, l, cases.back());
+    }
+    batch.count = fill;
+    wall_contact_lanes<Rolling, Cohesion>(batch, table.data(), dt, arm_mode == RollingArm::kAcrossSpin);
+    for (int l = 0; l < fill; ++l) {
+      WallCase& c = cases[l];
+      ContactOutput out;
+      const double shear_before = c.history.shear.norm();
+      wall_side<Law>(
+          c.pair, c.g, dt, arm_mode, c.history, [](double) { return 0.0; }, out);
+      sliding += c.history.shear.norm() < shear_before;
+      ++contacts;
+      const bool same =
+          same_bits(out.force_on_a, Vec3(batch.fx[l], batch.fy[l], batch.fz[l])) &&
+          same_bits(out.rolling_torque_a, Vec3(batch.rax[l], batch.ray[l], batch.raz[l])) &&
+          (!Law::has_elastic_rolling ||
+           (same_bits(out.elastic_rolling_torque_a, Vec3(batch.erx[l], batch.ery[l], batch.erz[l])) &&
+            same_bits(c.history.rolling_torque, Vec3(batch.rtx[l], batch.rty[l], batch.rtz[l])))) &&
+          same_bits(c.history.shear, Vec3(batch.shx[l], batch.shy[l], batch.shz[l])) &&
+          same_bits(c.history.impact_speed, batch.impact[l]);
+      mismatches += !same;
+    }
+  }
+  CHECK(mismatches == 0);
+  CHECK(contacts > 1000);
+  CHECK(sliding > contacts / 10);
+}
+
+}  // namespace
+
+TEST_CASE("wall contact lanes give the scalar law's bits", "[contact][lanes]") {
+  const auto arm = GENERATE(RollingArm::kAcrossSpin, RollingArm::kCentreOfMass);
+  check_wall_law<NoRolling, NoCohesion>(arm);
+  check_wall_law<NoRolling, LinearCohesion>(arm);
+  check_wall_law<ConstantDirectionalTorqueRolling, NoCohesion>(arm);
+  check_wall_law<ConstantDirectionalTorqueRolling, LinearCohesion>(arm);
+  check_wall_law<ElasticPlasticRolling, NoCohesion>(arm);
+  check_wall_law<ElasticPlasticRolling, LinearCohesion>(arm);
+}
