@@ -2,11 +2,9 @@
 
 namespace demcal::dem {
 
-__attribute__((target_clones("avx512f", "avx2", "default"))) double place_members(const Mat3& r,
-                                                                                  const Vec3& centre, int n,
-                                                                                  const Vec3* offset,
-                                                                                  Vec3* arm, Vec3* member_pos,
-                                                                                  const Vec3* at_build) {
+__attribute__((target_clones("avx512f", "avx2", "default"))) Displacements place_members(
+    const Mat3& r, const Vec3& centre, int n, const Vec3* offset, Vec3* arm, Vec3* member_pos,
+    const Vec3* at_build) {
   const double* off = offset->data();
   double* a = arm->data();
   double* p = member_pos->data();
@@ -15,10 +13,11 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) double place_member
   const double r10 = r(1, 0), r11 = r(1, 1), r12 = r(1, 2);
   const double r20 = r(2, 0), r21 = r(2, 1), r22 = r(2, 2);
   const double cx = centre.x(), cy = centre.y(), cz = centre.z();
-  double moved = 0;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double moved = 0, lx = kInf, ly = kInf, lz = kInf, hx = -kInf, hy = -kInf, hz = -kInf;
   // Eigen's 3x3 product with two-double packets: rows 0 and 1 as one packet summed column by column,
   // row 2 as a coefficient sum (first term plus the sum of the other two).
-#pragma omp simd reduction(max : moved)
+#pragma omp simd reduction(max : moved, hx, hy, hz) reduction(min : lx, ly, lz)
   for (int k = 0; k < n; ++k) {
     const int v = 3 * k;
     const double ox = off[v], oy = off[v + 1], oz = off[v + 2];
@@ -31,8 +30,13 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) double place_member
     const double dx = px - at[v], dy = py - at[v + 1], dz = pz - at[v + 2];
     const double d2 = (dx * dx + dy * dy) + dz * dz;
     moved = moved < d2 ? d2 : moved;
+    lx = lx < dx ? lx : dx, ly = ly < dy ? ly : dy, lz = lz < dz ? lz : dz;
+    hx = hx > dx ? hx : dx, hy = hy > dy ? hy : dy, hz = hz > dz ? hz : dz;
   }
-  return moved;
+  Displacements out;
+  out.max_sq = moved;
+  out.lo[0] = lx, out.lo[1] = ly, out.lo[2] = lz, out.hi[0] = hx, out.hi[1] = hy, out.hi[2] = hz;
+  return out;
 }
 
 }  // namespace demcal::dem

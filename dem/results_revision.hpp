@@ -9,8 +9,11 @@
 //    wind the contact springs on by an extra step.
 // 3: the bodies are stored in slabs across the longest side of the box of the bodies in contact (was:
 //    of all bodies), which changes the order of the sums wherever the two boxes' longest sides differ.
+// 4: the neighbour list is built again when two members could have come a skin closer (by the box of
+//    their displacements) or a member and a wall a skin (was: when a member had moved half a skin), so
+//    the list builds, and the spatial sorts made at them, fall at other steps.
 namespace demcal::dem {
 
-inline constexpr int kResultsRevision = 3;
+inline constexpr int kResultsRevision = 4;
 
 }  // namespace demcal::dem

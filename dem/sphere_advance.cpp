@@ -44,8 +44,8 @@ double advance_sphere(const SphereMotion& m, int i, double kick_h, double h) {
 // Branches are selects, which pick one already rounded result, and every product and sum is written in
 // the order Eigen evaluates advance_sphere's.
 template <bool kOrientation>
-DEMCAL_ALWAYS_INLINE inline double advance_spheres_with(const SphereMotion& m, int i0, int i1, double kick_h,
-                                                        double h) {
+DEMCAL_ALWAYS_INLINE inline Displacements advance_spheres_with(const SphereMotion& m, int i0, int i1,
+                                                               double kick_h, double h) {
   double* vel = m.vel->data();
   double* angmom = m.angmom->data();
   double* pos = m.pos->data();
@@ -100,18 +100,18 @@ DEMCAL_ALWAYS_INLINE inline double advance_spheres_with(const SphereMotion& m, i
     axis[v] = spinning ? ox / on : 0.0, axis[v + 1] = spinning ? oy / on : 0.0,
     axis[v + 2] = spinning ? oz / on : 0.0;
   }
-  double moved = 0;
+  Displacements moved;
   for (int i = i0; i < i1; ++i) {
     const int k = m.first_member[i];
     m.member_pos[k] = m.pos[i];
-    moved = std::max(moved, (m.member_pos[k] - m.member_pos_at_build[k]).squaredNorm());
+    const Vec3 d = m.member_pos[k] - m.member_pos_at_build[k];
+    moved.add(d.x(), d.y(), d.z(), d.squaredNorm());
   }
   return moved;
 }
 
-__attribute__((target_clones("avx512f", "avx2", "default"))) double advance_spheres(const SphereMotion& m,
-                                                                                    int i0, int i1,
-                                                                                    double kick_h, double h) {
+__attribute__((target_clones("avx512f", "avx2", "default"))) Displacements advance_spheres(
+    const SphereMotion& m, int i0, int i1, double kick_h, double h) {
   return m.quat != nullptr ? advance_spheres_with<true>(m, i0, i1, kick_h, h)
                            : advance_spheres_with<false>(m, i0, i1, kick_h, h);
 }

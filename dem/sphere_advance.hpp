@@ -5,6 +5,7 @@
 // bodies lane by lane, so that the compiler turns the square roots and divisions of several spheres
 // into one vector instruction each; each lane does the same operations in the same order as
 // advance_sphere on one body, and a test holds the two to the same bits.
+#include "dem/displacement.hpp"
 #include "dem/math.hpp"
 
 namespace demcal::dem {
@@ -35,7 +36,7 @@ DEMCAL_ALWAYS_INLINE inline double rolling_stop_scale(const Vec3& w, const Vec3&
 // since the last list build. The scalar form of advance_spheres, which the tests hold the lanes to.
 double advance_sphere(const SphereMotion& m, int i, double kick_h, double h);
 
-// Spheres [i0, i1), the same updates; returns the largest squared member displacement among them.
-double advance_spheres(const SphereMotion& m, int i0, int i1, double kick_h, double h);
+// Spheres [i0, i1), the same updates; returns their members' displacements.
+Displacements advance_spheres(const SphereMotion& m, int i0, int i1, double kick_h, double h);
 
 }  // namespace demcal::dem

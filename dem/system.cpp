@@ -141,7 +141,7 @@ struct System::Impl {
   using PairGeometry = System::PairGeometry;
   using PairSide = System::PairSide;
   using BodySums = System::BodySums;
-  using Kernel = double (*)(System&, double);
+  using Kernel = Displacements (*)(System&, double);
   Kernel force_kernel = nullptr;
   // The evaluation whose cross groups of block k are done, one cache line per block: the thread of
   // block k sets it once it has computed them, and a thread whose block holds body a of one of them
@@ -854,14 +854,14 @@ struct System::Impl {
   // kick, the drift, the kinematics, the members), which reads nothing of the other blocks: every
   // cross group that reads the block's bodies is done before the block's own pass gets past it. The
   // threads meet once per step, and a block that is light on contacts but heavy on bodies evens out
-  // with one that is the other way round. Returns the largest squared member displacement since the
-  // last list build (0 without the advance).
+  // with one that is the other way round. Returns the members' displacements since the last list build
+  // (none without the advance).
   template <class Law>
-  static double forces(System& s, double advance_h) {
+  static Displacements forces(System& s, double advance_h) {
     const PairContext context{&s, s.materials_.size(), s.spring_dt_, s.settings_.rolling_arm};
     const int nw = s.num_walls();
     const int nblocks = static_cast<int>(s.block_body_.size()) - 1;
-    double d2 = 0;
+    Displacements all;
     const SphereMotion sphere_motion = s.sphere_motion();
     Impl& impl = *s.impl_;
     if (impl.cross_done.size() != static_cast<size_t>(nblocks))
@@ -911,7 +911,7 @@ struct System::Impl {
         impl.cross_done[k].evaluation.store(evaluation, std::memory_order_release);
       // Then the blocks. A block reaches its own cross groups (its bodies a, near the next block) last,
       // so the thread that computed them has long finished: the threads meet once per step, at its end.
-      double moved = 0;
+      Displacements moved;
       for (int k = t; k < nblocks; k += team) {
         block_pairs<Law>(cx, s, k, batches, evaluation);
         for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
@@ -923,8 +923,7 @@ struct System::Impl {
         }
         flush_walls<Law>(s, scratch.batch);
         if (advance_h > 0)
-          moved = std::max(moved,
-                           s.advance_block(motion, s.block_body_[k], s.block_body_[k + 1], advance_h, true));
+          moved.merge(s.advance_block(motion, s.block_body_[k], s.block_body_[k + 1], advance_h, true));
         if (nblocks > 1) {
           const auto now = std::chrono::steady_clock::now();
           s.block_seconds_[k] += std::chrono::duration<double>(now - start).count();
@@ -934,7 +933,7 @@ struct System::Impl {
       // `start` is the end of this thread's last block (or the pass's start if it had none).
       if (nblocks > 1) impl.pass_end[t] = start;
 #pragma omp critical(demcal_forces_moved)
-      d2 = std::max(d2, moved);
+      all.merge(moved);
     });
     if (nblocks > 1) {
       const auto last = *std::max_element(impl.pass_end.begin(), impl.pass_end.end());
@@ -942,7 +941,7 @@ struct System::Impl {
         if (end != std::chrono::steady_clock::time_point{})
           s.pass_wait_seconds_ += std::chrono::duration<double>(last - end).count();
     }
-    return d2;
+    return all;
   }
 
   // Empties the wall slots of body i's members. Used slots are packed from the front of each member's
@@ -1276,11 +1275,14 @@ void System::initialize() {
 
 // Places the members of body i; returns the largest squared displacement of one since the last
 // neighbour-list build.
-double System::place_members(int i, const Mat3& r) {
+Displacements System::place_members(int i, const Mat3& r) {
   const int m0 = b_first_[i], m1 = m0 + b_count_[i];
   if (b_centred_[i]) {
     m_pos_[m0] = pos_[i];
-    return (m_pos_[m0] - m_pos_at_build_[m0]).squaredNorm();
+    const Vec3 d = m_pos_[m0] - m_pos_at_build_[m0];
+    Displacements moved;
+    moved.add(d.x(), d.y(), d.z(), d.squaredNorm());
+    return moved;
   }
   return dem::place_members(r, pos_[i], m1 - m0, &m_offset_[m0], &m_arm_[m0], &m_pos_[m0],
                             &m_pos_at_build_[m0]);
@@ -1914,8 +1916,8 @@ void System::compute_forces(bool kinematics_ready) {
   impl_->force_kernel(*this, 0.0);  // needs the force blocks of the last list build
 }
 
-double System::forces_then_advance(double h) {
-  return std::sqrt(impl_->force_kernel(*this, h));  // kinematics of this step are ready
+Displacements System::forces_then_advance(double h) {
+  return impl_->force_kernel(*this, h);  // kinematics of this step are ready
 }
 
 void System::kick_body(int i, double h, const Mat3& r) {
@@ -1961,7 +1963,7 @@ void System::kick(double h) {
 // step's opening half kick, the drift, the angular velocity at the force evaluation and the member positions:
 // each body's updates are those of separate passes, in the same order. Returns how far a member has
 // moved at most since the last neighbour-list build.
-double System::advance_body(int i, double h, bool close_previous) {
+Displacements System::advance_body(int i, double h, bool close_previous) {
   const Mat3 r_before = rotation_of(i);
   // The previous step's closing half kick and this step's opening one use the same forces, so they
   // are one full kick (leapfrog); the rolling-torque clamp then limits the full step's spin change.
@@ -1992,35 +1994,36 @@ SphereMotion System::sphere_motion() {
                       m_pos_at_build_.data()};
 }
 
-double System::advance_block(const SphereMotion& motion, int i0, int i1, double h, bool close_previous) {
+Displacements System::advance_block(const SphereMotion& motion, int i0, int i1, double h,
+                                    bool close_previous) {
   const double kick_h = close_previous ? h : 0.5 * h;
-  double moved = 0;
+  Displacements moved;
   int run = i0;  // first body of the current run of plain spheres
   for (int i = i0; i < i1; ++i) {
     if (plain_sphere(i)) continue;
-    if (run < i) moved = std::max(moved, advance_spheres(motion, run, i, kick_h, h));
-    moved = std::max(moved, advance_body(i, h, close_previous));
+    if (run < i) moved.merge(advance_spheres(motion, run, i, kick_h, h));
+    moved.merge(advance_body(i, h, close_previous));
     run = i + 1;
   }
-  if (run < i1) moved = std::max(moved, advance_spheres(motion, run, i1, kick_h, h));
+  if (run < i1) moved.merge(advance_spheres(motion, run, i1, kick_h, h));
   return moved;
 }
 
-double System::advance_bodies(double h, bool close_previous) {
+Displacements System::advance_bodies(double h, bool close_previous) {
   resize_kinematics();
-  double d2 = 0;
+  Displacements all;
   const std::vector<int>& blocks = thread_blocks();
   const int nblocks = static_cast<int>(blocks.size()) - 1;
   const SphereMotion motion = sphere_motion();
   parallel_region(settings_.threads, [&] {
-    double moved = 0;
+    Displacements moved;
 #pragma omp for schedule(static) nowait
     for (int k = 0; k < nblocks; ++k)
-      moved = std::max(moved, advance_block(motion, blocks[k], blocks[k + 1], h, close_previous));
+      moved.merge(advance_block(motion, blocks[k], blocks[k + 1], h, close_previous));
 #pragma omp critical(demcal_advance_moved)
-    d2 = std::max(d2, moved);
+    all.merge(moved);
   });
-  return std::sqrt(d2);
+  return all;
 }
 
 void System::check_state() const {
@@ -2051,12 +2054,15 @@ void System::step(std::int64_t n) {
   // True when this step's advance (the previous step's closing half kick merged with this one's
   // opening half kick, the drift, the members) was already made at the end of the previous force pass.
   bool advanced = false;
-  double moved = 0;
+  Displacements moved;
   for (std::int64_t s = 0; s < n; ++s) {
     if (!advanced) moved = advance_bodies(h, false);
     for (size_t w = 0; w < walls_.size(); ++w)
       if (walls_[w].is_moving()) wall_moved_ = std::max(wall_moved_, walls_[w].advance(h, wall_extent_[w]));
-    if (needs_rebuild_ || moved + wall_moved_ > 0.5 * skin_) rebuild();
+    // The list holds every pair within a skin of touching and the wall candidates every body within a
+    // skin of a wall (see Displacements): it is built again before a pair or a member and a wall could
+    // have closed that skin.
+    if (needs_rebuild_ || moved.approach() > skin_ || moved.largest() + wall_moved_ > skin_) rebuild();
     const bool check = settings_.check_every > 0 && (step_count_ + 1) % settings_.check_every == 0;
     // The next step's advance follows the forces in the same pass unless the state is looked at first
     // (a check, or the end of this call), which needs the closing half kick alone.

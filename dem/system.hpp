@@ -167,7 +167,7 @@ class System {
   // omega_, |omega| and its axis of body i, which the contacts read.
   DEMCAL_ALWAYS_INLINE inline void store_spin(int i, const Vec3& omega);
   void resize_kinematics();
-  DEMCAL_ALWAYS_INLINE inline double place_members(int i, const Mat3& r);
+  DEMCAL_ALWAYS_INLINE inline Displacements place_members(int i, const Mat3& r);
   void check_state() const;
   Vec3 anisotropic_angular_velocity(int k) const;  // k: a slot
   Vec3 slot_angular_velocity(int k) const {
@@ -179,17 +179,18 @@ class System {
   DEMCAL_ALWAYS_INLINE inline void kick_body(int i, double h, const Mat3& r);
   DEMCAL_ALWAYS_INLINE inline void drift_body(int i, double h, const Mat3& r);  // r: its rotation now
   void kick(double h);
-  double advance_bodies(double h, bool close_previous);
+  // Returns the members' displacements since the last list build.
+  Displacements advance_bodies(double h, bool close_previous);
   // One body's part of advance_bodies, for a body that is not a plain sphere (advance_block hands
-  // those to advance_spheres); returns its largest squared member displacement since the last build.
-  double advance_body(int i, double h, bool close_previous);
+  // those to advance_spheres); returns its members' displacements since the last build.
+  Displacements advance_body(int i, double h, bool close_previous);
   // advance_bodies' work on bodies [i0, i1): runs of plain spheres through advance_spheres, the other
   // bodies through advance_body.
-  double advance_block(const SphereMotion& motion, int i0, int i1, double h, bool close_previous);
+  Displacements advance_block(const SphereMotion& motion, int i0, int i1, double h, bool close_previous);
   SphereMotion sphere_motion();  // views of the arrays a sphere's step reads and writes
   // The forces of this step and then, in the same parallel pass, the next step's advance by h (with
-  // the closing half kick merged in); returns how far a member has moved at most since the last build.
-  double forces_then_advance(double h);
+  // the closing half kick merged in); returns the members' displacements since the last build.
+  Displacements forces_then_advance(double h);
 
   MaterialTable materials_;
   SystemSettings settings_;

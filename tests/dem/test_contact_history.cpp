@@ -40,8 +40,9 @@ struct SpringRun {
 };
 
 // Relative rotation about z of the two spheres over `steps`, while both drift along y at `drift`
-// (m/s): that changes nothing of the contact, but with a skin of 10 um it makes the engine build its
-// list (and re-sort) anew every few dozen steps while the contact lasts.
+// (m/s): that changes nothing of the contact, but with a skin of 5 um it makes the engine build its
+// list (and re-sort) anew every few dozen steps while the contact lasts (the two move as one, so only
+// the rule for the wall candidates, a skin per member, calls for the builds).
 // Every `pose_every` steps (0: never) both spheres are put back where they are with set_pose, as a rig
 // that places bodies does, which also makes the engine build its list anew.
 SpringRun roll_against_spring(double torque, int steps, double drift, int pose_every = 0) {
@@ -53,7 +54,7 @@ SpringRun roll_against_spring(double torque, int steps, double drift, int pose_e
   st.gravity = Vec3::Zero();
   st.rolling = RollingModel::kElasticPlastic;
   st.sort_every = 1;
-  st.skin = 1e-5;
+  st.skin = 5e-6;
   System s(stem_steel_table(p), st);
   const int ball = s.add_template(sphere_template(kRadius, stem_material().density));
   // Start at the Hertz overlap of the pressing force, so that the normal contact starts at rest.

@@ -25,12 +25,15 @@ TEST_CASE("member placement gives r * offset + centre and the largest move", "[c
       offset.push_back(0.01 * Vec3(u(rng), u(rng), u(rng)));
       at_build.push_back(centre + r * offset.back() + 1e-4 * Vec3(u(rng), u(rng), u(rng)));
     }
-    const double moved = place_members(r, centre, n, offset.data(), arm.data(), pos.data(), at_build.data());
+    const Displacements moved =
+        place_members(r, centre, n, offset.data(), arm.data(), pos.data(), at_build.data());
     double expected_moved = 0;
+    Vec3 lo = Vec3::Constant(1.0), hi = Vec3::Constant(-1.0);
     for (int k = 0; k < n; ++k) {
       const Vec3 a = r * offset[k];
       const Vec3 p = centre + a;
       expected_moved = std::max(expected_moved, (p - at_build[k]).squaredNorm());
+      lo = lo.cwiseMin(p - at_build[k]), hi = hi.cwiseMax(p - at_build[k]);
       ++checked;
       if (kSameOrder) {
         mismatched += std::memcmp(a.data(), arm[k].data(), sizeof(Vec3)) != 0;
@@ -40,9 +43,14 @@ TEST_CASE("member placement gives r * offset + centre and the largest move", "[c
       }
     }
     if (kSameOrder)
-      CHECK(moved == expected_moved);
+      CHECK(moved.max_sq == expected_moved);
     else
-      CHECK(moved == Approx(expected_moved).epsilon(1e-12));
+      CHECK(moved.max_sq == Approx(expected_moved).epsilon(1e-12));
+    // The box of the displacements, which decides the next list build with the largest one.
+    for (int c = 0; c < 3; ++c) {
+      CHECK(moved.lo[c] == Approx(lo[c]).margin(1e-18));
+      CHECK(moved.hi[c] == Approx(hi[c]).margin(1e-18));
+    }
   }
   CHECK(mismatched == 0);
   CHECK(checked > 4000);

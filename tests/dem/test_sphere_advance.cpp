@@ -82,7 +82,7 @@ TEST_CASE("sphere step lanes give the scalar step's bits", "[integrator][lanes]"
     for (int i = 0; i < n; ++i) moved_scalar = std::max(moved_scalar, advance_sphere(ms, i, kick_h, h));
     // Runs of every length from 1 to 13, as the engine's blocks cut them.
     for (int i0 = 0, len = 1; i0 < n; i0 += len, len = len % 13 + 1)
-      moved_lanes = std::max(moved_lanes, advance_spheres(ml, i0, std::min(n, i0 + len), kick_h, h));
+      moved_lanes = std::max(moved_lanes, advance_spheres(ml, i0, std::min(n, i0 + len), kick_h, h).max_sq);
     CHECK(same_bits(&moved_scalar, &moved_lanes, 1));
     CHECK(moved_scalar > 0);
     if (step == 0)
@@ -112,10 +112,10 @@ TEST_CASE("a sphere step without orientations moves the spheres as one with them
     SphereMotion mw = with.motion(), ms = scalar.motion(), ml = lanes.motion();
     ms.quat = nullptr;
     ml.quat = nullptr;
-    const double moved_with = advance_spheres(mw, 0, n, kick_h, h);
+    const double moved_with = advance_spheres(mw, 0, n, kick_h, h).max_sq;
     double moved_scalar = 0;
     for (int i = 0; i < n; ++i) moved_scalar = std::max(moved_scalar, advance_sphere(ms, i, kick_h, h));
-    const double moved_lanes = advance_spheres(ml, 0, n, kick_h, h);
+    const double moved_lanes = advance_spheres(ml, 0, n, kick_h, h).max_sq;
     CHECK(same_bits(&moved_with, &moved_lanes, 1));
     CHECK(same_bits(&moved_scalar, &moved_lanes, 1));
   }
