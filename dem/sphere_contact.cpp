@@ -144,13 +144,18 @@ DEMCAL_ALWAYS_INLINE inline LawHistory history(const Batch& b, int l) {
   else
     return {{b.shx[l], b.shy[l], b.shz[l]}, {0.0, 0.0, 0.0}, b.impact[l]};
 }
+// The history back into lane l, which every batch kind holds alike.
 template <class Rolling, class Batch>
-DEMCAL_ALWAYS_INLINE inline void write(Batch& b, int l, const LawHistory& h, V3 force, V3 torque_a,
-                                       V3 torque_b, const LawOutput& out) {
+DEMCAL_ALWAYS_INLINE inline void write_history(Batch& b, int l, const LawHistory& h) {
   b.shx[l] = h.shear.x, b.shy[l] = h.shear.y, b.shz[l] = h.shear.z;
   if constexpr (kRollingSpring<Rolling>)
     b.rtx[l] = h.rolling_torque.x, b.rty[l] = h.rolling_torque.y, b.rtz[l] = h.rolling_torque.z;
   b.impact[l] = h.impact_speed;
+}
+template <class Rolling, class Batch>
+DEMCAL_ALWAYS_INLINE inline void write(Batch& b, int l, const LawHistory& h, V3 force, V3 torque_a,
+                                       V3 torque_b, const LawOutput& out) {
+  write_history<Rolling>(b, l, h);
   b.fx[l] = force.x, b.fy[l] = force.y, b.fz[l] = force.z;
   b.tax[l] = torque_a.x, b.tay[l] = torque_a.y, b.taz[l] = torque_a.z;
   b.tbx[l] = torque_b.x, b.tby[l] = torque_b.y, b.tbz[l] = torque_b.z;
@@ -258,13 +263,10 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void wall_contact_l
     in.sqrt_rd_mass = std::sqrt(in.sqrt_rd * b.mass_eff[l]);
     LawHistory h = history<Rolling>(b, l);
     const LawOutput out = law<Rolling, Cohesion>(coeffs[b.coeff[l]], in, h, dt);
-    b.shx[l] = h.shear.x, b.shy[l] = h.shear.y, b.shz[l] = h.shear.z;
-    if constexpr (kRollingSpring<Rolling>) {
-      b.rtx[l] = h.rolling_torque.x, b.rty[l] = h.rolling_torque.y, b.rtz[l] = h.rolling_torque.z;
+    write_history<Rolling>(b, l, h);
+    if constexpr (kRollingSpring<Rolling>)
       b.erx[l] = out.elastic_rolling_torque_a.x, b.ery[l] = out.elastic_rolling_torque_a.y,
       b.erz[l] = out.elastic_rolling_torque_a.z;
-    }
-    b.impact[l] = h.impact_speed;
     b.fx[l] = out.force_on_a.x, b.fy[l] = out.force_on_a.y, b.fz[l] = out.force_on_a.z;
     b.rax[l] = out.rolling_torque_a.x, b.ray[l] = out.rolling_torque_a.y, b.raz[l] = out.rolling_torque_a.z;
   }

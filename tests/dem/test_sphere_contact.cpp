@@ -1,4 +1,4 @@
-// The lane forms of the sphere and member contacts against their scalar forms: the same bits for every
+// The lane forms of the sphere, member and wall contacts against their scalar forms: the same bits for every
 // contact, in any lane of any batch, for every rolling and cohesion law. The engine's results for one and two
 // threads rest on it, since a pair falls into a different batch when the force blocks change.
 #include <algorithm>
@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "dem/sphere_contact.hpp"
@@ -13,6 +14,52 @@
 using namespace demcal::dem;
 
 namespace {
+
+// A contact history as the lanes meet it: fresh (three in ten), or springs within the Coulomb cap and
+// springs far beyond it (sliding), with a rolling spring moment for the elastic-plastic law.
+ContactHistory random_history(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1, 1), unit(0, 1);
+  ContactHistory h;
+  if (unit(rng) < 0.3) return h;
+  const double scale = unit(rng) < 0.5 ? 1e-7 : 1e-3;
+  h.shear = scale * Vec3(u(rng), u(rng), u(rng));
+  const double rolling_scale = unit(rng) < 0.5 ? 1e-9 : 1e-4;
+  h.rolling_torque = rolling_scale * Vec3(u(rng), u(rng), u(rng));
+  h.impact_speed = unit(rng);
+  return h;
+}
+
+// History h into lane l of any batch kind.
+template <class Batch>
+void put_history(Batch& b, int l, const ContactHistory& h) {
+  b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
+  b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
+  b.impact[l] = h.impact_speed;
+}
+
+// Batches of every fill, from one lane to all of them, 300 in all: `make` draws a case, `put` sets a
+// lane to it, `run` computes the batch, and `matches` computes the case's scalar form and says whether
+// lane l holds its bits. Returns how many contacts were compared and how many differed.
+template <class Batch, class Make, class Put, class Run, class Matches>
+std::pair<int, int> compare_batches(Make make, Put put, Run run, Matches matches) {
+  int contacts = 0, mismatches = 0;
+  for (int round = 0; round < 300; ++round) {
+    const int fill = 1 + round % Batch::kLanes;
+    Batch batch{};
+    std::vector<decltype(make())> cases;
+    for (int l = 0; l < fill; ++l) {
+      cases.push_back(make());
+      put(batch, l, cases.back());
+    }
+    batch.count = fill;
+    run(batch);
+    for (int l = 0; l < fill; ++l) {
+      ++contacts;
+      mismatches += !matches(cases[l], batch, l);
+    }
+  }
+  return {contacts, mismatches};
+}
 
 // One random touching sphere pair and its history, in the scalar form's terms.
 struct Case {
@@ -68,14 +115,7 @@ Case random_case(std::mt19937_64& rng, const std::vector<PairCoefficients>& tabl
   p.mass_eff = c.mass_a * c.mass_b / (c.mass_a + c.mass_b);
   p.coeffs = &table[c.coeff];
   // Fresh contacts, springs within the Coulomb cap and springs far beyond it (sliding).
-  if (unit(rng) < 0.3) {
-    c.history = ContactHistory{};
-  } else {
-    const double scale = unit(rng) < 0.5 ? 1e-7 : 1e-3;
-    c.history.shear = scale * Vec3(u(rng), u(rng), u(rng));
-    c.history.rolling_torque = (unit(rng) < 0.5 ? 1e-9 : 1e-4) * Vec3(u(rng), u(rng), u(rng));
-    c.history.impact_speed = unit(rng);
-  }
+  c.history = random_history(rng);
   return c;
 }
 
@@ -118,10 +158,7 @@ void put(SphereContactBatch& b, int l, const Case& c) {
   b.axx[l] = p.axis_a.x(), b.axy[l] = p.axis_a.y(), b.axz[l] = p.axis_a.z();
   b.bxx[l] = p.axis_b.x(), b.bxy[l] = p.axis_b.y(), b.bxz[l] = p.axis_b.z();
   b.spin_a[l] = p.spin_a, b.spin_b[l] = p.spin_b;
-  const ContactHistory& h = c.history;
-  b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
-  b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
-  b.impact[l] = h.impact_speed;
+  put_history(b, l, c.history);
 }
 
 template <class Rolling, class Cohesion>
@@ -130,32 +167,22 @@ void check_law(RollingArm arm_mode) {
   const auto table = coefficient_table();
   std::mt19937_64 rng(20261219);
   const double dt = 1e-6;
-  int contacts = 0, sliding = 0, mismatches = 0;
-  for (int round = 0; round < 300; ++round) {
-    // Batches of every fill, from one lane to all of them.
-    const int fill = 1 + round % SphereContactBatch::kLanes;
-    SphereContactBatch batch{};
-    std::vector<Case> cases;
-    for (int l = 0; l < fill; ++l) {
-      cases.push_back(random_case(rng, table));
-      put(batch, l, cases.back());
-    }
-    batch.count = fill;
-    sphere_contact_lanes<Rolling, Cohesion>(batch, table.data(), dt, arm_mode == RollingArm::kAcrossSpin);
-    for (int l = 0; l < fill; ++l) {
-      Case& c = cases[l];
-      SphereOverlap g;
-      overlap_geometry(c.d, c.d2, c.pair.radius_sum, c.radius_a * c.pair.radius_b / c.pair.radius_sum, g);
-      ContactSide a, b;
-      const double shear_before = c.history.shear.norm();
-      sphere_sides<Law>(
-          c.pair, g, dt, arm_mode, c.history, [](double) { return 0.0; }, a, b);
-      sliding += c.history.shear.norm() < shear_before;
-      ++contacts;
-      const bool same = lane_matches(a, b, c.history, batch, l);
-      mismatches += !same;
-    }
-  }
+  int sliding = 0;
+  const auto [contacts, mismatches] = compare_batches<SphereContactBatch>(
+      [&] { return random_case(rng, table); }, put,
+      [&](SphereContactBatch& batch) {
+        sphere_contact_lanes<Rolling, Cohesion>(batch, table.data(), dt, arm_mode == RollingArm::kAcrossSpin);
+      },
+      [&](Case& c, const SphereContactBatch& batch, int l) {
+        SphereOverlap g;
+        overlap_geometry(c.d, c.d2, c.pair.radius_sum, c.radius_a * c.pair.radius_b / c.pair.radius_sum, g);
+        ContactSide a, b;
+        const double shear_before = c.history.shear.norm();
+        sphere_sides<Law>(
+            c.pair, g, dt, arm_mode, c.history, [](double) { return 0.0; }, a, b);
+        sliding += c.history.shear.norm() < shear_before;
+        return lane_matches(a, b, c.history, batch, l);
+      });
   CHECK(mismatches == 0);
   CHECK(contacts > 1000);
   CHECK(sliding > contacts / 10);  // the Coulomb cap was exercised, not only the sticking branch
@@ -215,13 +242,7 @@ MemberCase random_member_case(std::mt19937_64& rng, const std::vector<PairCoeffi
   p.radius_b = rb;
   p.mass_eff = 1e-5 * (0.5 + unit(rng)) * (kind == 3 ? 0.25 : 1.0);  // a stiffness share
   p.coeffs = &table[c.coeff];
-  if (unit(rng) < 0.3) {
-    c.history = ContactHistory{};
-  } else {
-    c.history.shear = (unit(rng) < 0.5 ? 1e-7 : 1e-3) * Vec3(u(rng), u(rng), u(rng));
-    c.history.rolling_torque = (unit(rng) < 0.5 ? 1e-9 : 1e-4) * Vec3(u(rng), u(rng), u(rng));
-    c.history.impact_speed = unit(rng);
-  }
+  c.history = random_history(rng);
   return c;
 }
 
@@ -241,10 +262,7 @@ void put_member(MemberContactBatch& b, int l, const MemberCase& c) {
   b.axx[l] = p.axis_a.x(), b.axy[l] = p.axis_a.y(), b.axz[l] = p.axis_a.z();
   b.bxx[l] = p.axis_b.x(), b.bxy[l] = p.axis_b.y(), b.bxz[l] = p.axis_b.z();
   b.spin_a[l] = p.spin_a, b.spin_b[l] = p.spin_b;
-  const ContactHistory& h = c.history;
-  b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
-  b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
-  b.impact[l] = h.impact_speed;
+  put_history(b, l, c.history);
 }
 
 template <class Rolling, class Cohesion>
@@ -253,27 +271,17 @@ void check_member_law(RollingArm arm_mode) {
   const auto table = coefficient_table();
   std::mt19937_64 rng(1219);
   const double dt = 1e-6;
-  int contacts = 0, mismatches = 0;
-  for (int round = 0; round < 300; ++round) {
-    const int fill = 1 + round % MemberContactBatch::kLanes;
-    MemberContactBatch batch{};
-    std::vector<MemberCase> cases;
-    for (int l = 0; l < fill; ++l) {
-      cases.push_back(random_member_case(rng, table));
-      put_member(batch, l, cases.back());
-    }
-    batch.count = fill;
-    member_contact_lanes<Rolling, Cohesion>(batch, table.data(), dt, arm_mode == RollingArm::kAcrossSpin);
-    for (int l = 0; l < fill; ++l) {
-      MemberCase& c = cases[l];
-      ContactSide a, b;
-      member_sides<Law>(
-          c.pair, c.g, dt, arm_mode, c.history, [](double) { return 0.0; }, a, b);
-      ++contacts;
-      const bool same = lane_matches(a, b, c.history, batch, l);
-      mismatches += !same;
-    }
-  }
+  const auto [contacts, mismatches] = compare_batches<MemberContactBatch>(
+      [&] { return random_member_case(rng, table); }, put_member,
+      [&](MemberContactBatch& batch) {
+        member_contact_lanes<Rolling, Cohesion>(batch, table.data(), dt, arm_mode == RollingArm::kAcrossSpin);
+      },
+      [&](MemberCase& c, const MemberContactBatch& batch, int l) {
+        ContactSide a, b;
+        member_sides<Law>(
+            c.pair, c.g, dt, arm_mode, c.history, [](double) { return 0.0; }, a, b);
+        return lane_matches(a, b, c.history, batch, l);
+      });
   CHECK(mismatches == 0);
   CHECK(contacts > 1000);
 }
@@ -322,13 +330,7 @@ WallCase random_wall_case(std::mt19937_64& rng, const std::vector<PairCoefficien
   p.wall_omega = kind == 3 ? Vec3(2 * Vec3(u(rng), u(rng), u(rng))) : Vec3::Zero();
   p.mass_eff = 1e-5 * (0.5 + unit(rng)) * (kind == 5 ? 0.25 : 1.0);  // a stiffness share
   p.coeffs = &table[c.coeff];
-  if (unit(rng) < 0.3) {
-    c.history = ContactHistory{};
-  } else {
-    c.history.shear = (unit(rng) < 0.5 ? 1e-7 : 1e-3) * Vec3(u(rng), u(rng), u(rng));
-    c.history.rolling_torque = (unit(rng) < 0.5 ? 1e-9 : 1e-4) * Vec3(u(rng), u(rng), u(rng));
-    c.history.impact_speed = unit(rng);
-  }
+  c.history = random_history(rng);
   return c;
 }
 
@@ -344,10 +346,7 @@ void put_wall(WallContactBatch& b, int l, const WallCase& c) {
   b.wax[l] = p.omega.x(), b.way[l] = p.omega.y(), b.waz[l] = p.omega.z();
   b.wbx[l] = p.wall_omega.x(), b.wby[l] = p.wall_omega.y(), b.wbz[l] = p.wall_omega.z();
   b.axx[l] = p.axis.x(), b.axy[l] = p.axis.y(), b.axz[l] = p.axis.z(), b.spin_a[l] = p.spin;
-  const ContactHistory& h = c.history;
-  b.shx[l] = h.shear.x(), b.shy[l] = h.shear.y(), b.shz[l] = h.shear.z();
-  b.rtx[l] = h.rolling_torque.x(), b.rty[l] = h.rolling_torque.y(), b.rtz[l] = h.rolling_torque.z();
-  b.impact[l] = h.impact_speed;
+  put_history(b, l, c.history);
 }
 
 template <class Rolling, class Cohesion>
@@ -356,36 +355,26 @@ void check_wall_law(RollingArm arm_mode) {
   const auto table = coefficient_table();
   std::mt19937_64 rng(1222);
   const double dt = 1e-6;
-  int contacts = 0, sliding = 0, mismatches = 0;
-  for (int round = 0; round < 300; ++round) {
-    const int fill = 1 + round % WallContactBatch::kLanes;
-    WallContactBatch batch{};
-    std::vector<WallCase> cases;
-    for (int l = 0; l < fill; ++l) {
-      cases.push_back(random_wall_case(rng, table));
-      put_wall(batch, l, cases.back());
-    }
-    batch.count = fill;
-    wall_contact_lanes<Rolling, Cohesion>(batch, table.data(), dt, arm_mode == RollingArm::kAcrossSpin);
-    for (int l = 0; l < fill; ++l) {
-      WallCase& c = cases[l];
-      ContactOutput out;
-      const double shear_before = c.history.shear.norm();
-      wall_side<Law>(
-          c.pair, c.g, dt, arm_mode, c.history, [](double) { return 0.0; }, out);
-      sliding += c.history.shear.norm() < shear_before;
-      ++contacts;
-      const bool same =
-          same_bits(out.force_on_a, Vec3(batch.fx[l], batch.fy[l], batch.fz[l])) &&
-          same_bits(out.rolling_torque_a, Vec3(batch.rax[l], batch.ray[l], batch.raz[l])) &&
-          (!Law::has_elastic_rolling ||
-           (same_bits(out.elastic_rolling_torque_a, Vec3(batch.erx[l], batch.ery[l], batch.erz[l])) &&
-            same_bits(c.history.rolling_torque, Vec3(batch.rtx[l], batch.rty[l], batch.rtz[l])))) &&
-          same_bits(c.history.shear, Vec3(batch.shx[l], batch.shy[l], batch.shz[l])) &&
-          same_bits(c.history.impact_speed, batch.impact[l]);
-      mismatches += !same;
-    }
-  }
+  int sliding = 0;
+  const auto [contacts, mismatches] = compare_batches<WallContactBatch>(
+      [&] { return random_wall_case(rng, table); }, put_wall,
+      [&](WallContactBatch& batch) {
+        wall_contact_lanes<Rolling, Cohesion>(batch, table.data(), dt, arm_mode == RollingArm::kAcrossSpin);
+      },
+      [&](WallCase& c, const WallContactBatch& batch, int l) {
+        ContactOutput out;
+        const double shear_before = c.history.shear.norm();
+        wall_side<Law>(
+            c.pair, c.g, dt, arm_mode, c.history, [](double) { return 0.0; }, out);
+        sliding += c.history.shear.norm() < shear_before;
+        return same_bits(out.force_on_a, Vec3(batch.fx[l], batch.fy[l], batch.fz[l])) &&
+               same_bits(out.rolling_torque_a, Vec3(batch.rax[l], batch.ray[l], batch.raz[l])) &&
+               (!Law::has_elastic_rolling ||
+                (same_bits(out.elastic_rolling_torque_a, Vec3(batch.erx[l], batch.ery[l], batch.erz[l])) &&
+                 same_bits(c.history.rolling_torque, Vec3(batch.rtx[l], batch.rty[l], batch.rtz[l])))) &&
+               same_bits(c.history.shear, Vec3(batch.shx[l], batch.shy[l], batch.shz[l])) &&
+               same_bits(c.history.impact_speed, batch.impact[l]);
+      });
   CHECK(mismatches == 0);
   CHECK(contacts > 1000);
   CHECK(sliding > contacts / 10);
