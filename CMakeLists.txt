@@ -9,6 +9,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 option(DEMCAL_NATIVE "Tune for the build machine's CPU (-march=native)" OFF)
+option(DEMCAL_PHASE_TIMING "Time the parts of each thread's force pass (bench/phase_breakdown.sh)" OFF)
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-Wall -Wextra)
 # No fused multiply-add contraction: the contact kernels are compiled for several vector widths (see
@@ -61,6 +62,9 @@ demcal_library(demcal_dem dem Eigen3::Eigen OpenMP::OpenMP_CXX)
 # hint inside the engine keeps them in registers. sqrt never needs errno here.
 target_compile_definitions(demcal_dem PRIVATE "EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
 target_compile_options(demcal_dem PRIVATE -fno-math-errno)
+if(DEMCAL_PHASE_TIMING)
+  target_compile_definitions(demcal_dem PRIVATE DEMCAL_PHASE_TIMING)
+endif()
 # The sphere lanes (contacts, steps) select between results instead of branching; without trapping math the
 # compiler may compute both sides of a select (a square root or quotient it then discards) and so
 # vectorise the loop. It changes no result: nothing here enables floating-point traps.

@@ -89,6 +89,30 @@ std::vector<Vec3> place_without_overlap(int n, double radius, Vec3 lo, Vec3 hi, 
   return out;
 }
 
+// Each thread's force-pass phases over the timed steps (System::pass_phases now less before), with
+// the cost of one cross pair, one listed pair of the walk and one body's advance.
+nlohmann::json phase_table(const std::vector<dem::System::PassPhases>& now,
+                           std::vector<dem::System::PassPhases> before) {
+  before.resize(now.size());
+  nlohmann::json rows = nlohmann::json::array();
+  for (size_t t = 0; t < now.size(); ++t) {
+    const auto& a = before[t];
+    const auto& b = now[t];
+    const auto per = [](double seconds, std::int64_t n) {
+      return n > 0 ? 1e9 * seconds / static_cast<double>(n) : 0.0;
+    };
+    rows.push_back({{"thread", t},
+                    {"cross_s", b.cross_s - a.cross_s},
+                    {"walk_s", b.walk_s - a.walk_s},
+                    {"gather_and_walls_s", b.gather_and_walls_s - a.gather_and_walls_s},
+                    {"advance_s", b.advance_s - a.advance_s},
+                    {"cross_ns_per_pair", per(b.cross_s - a.cross_s, b.cross_pairs - a.cross_pairs)},
+                    {"walk_ns_per_listed_pair", per(b.walk_s - a.walk_s, b.listed_pairs - a.listed_pairs)},
+                    {"advance_ns_per_body", per(b.advance_s - a.advance_s, b.bodies - a.bodies)}});
+  }
+  return rows;
+}
+
 // wait_s, build_s: force_pass_wait_seconds and list_build_seconds over the timed steps.
 nlohmann::json finish(dem::System& s, std::int64_t steps, int threads, double wall_s, double wait_s,
                       double build_s, int spheres) {
@@ -138,12 +162,14 @@ nlohmann::json run_settle(const SettleOptions& o) {
   s.step(1 + o.warmup);  // set-up (first neighbour list), not timed, like the deck's 'run 1'
   CALLGRIND_START_INSTRUMENTATION;
   const double wait0 = s.force_pass_wait_seconds(), build0 = s.list_build_seconds();
+  const std::vector<dem::System::PassPhases> phases0 = s.pass_phases();
   const auto t0 = std::chrono::steady_clock::now();
   s.step(o.steps);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   CALLGRIND_STOP_INSTRUMENTATION;
   auto j = finish(s, o.steps, o.threads, wall, s.force_pass_wait_seconds() - wait0,
                   s.list_build_seconds() - build0, o.spheres);
+  if (!s.pass_phases().empty()) j["force_pass_phases"] = phase_table(s.pass_phases(), phases0);
   j["warmup_steps"] = o.warmup;
   j["pairs_listed"] = s.pair_list_size();
   j["cross_body_pairs"] = s.cross_body_pairs();  // between two threads' force blocks at the last list build

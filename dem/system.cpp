@@ -141,6 +141,7 @@ struct System::Impl {
   using PairGeometry = System::PairGeometry;
   using PairSide = System::PairSide;
   using BodySums = System::BodySums;
+  using PassPhases = System::PassPhases;
   using Kernel = Displacements (*)(System&, double);
   Kernel force_kernel = nullptr;
   // The evaluation whose cross groups of block k are done, one cache line per block: the thread of
@@ -846,6 +847,33 @@ struct System::Impl {
     s.b_contacts_[i] += static_cast<int>(touches.size());
   }
 
+  // The listed pairs of the cross groups that block k's thread computes first (their side slots are
+  // consecutive).
+  static int cross_pairs_of(const System& s, int k) {
+    const int c0 = s.cross_block_start_[k], c1 = s.cross_block_start_[k + 1];
+    if (c0 == c1) return 0;
+    const int last = s.cross_by_block_[c1 - 1];
+    return s.group_side_[last] + (s.group_start_[last + 1] - s.group_start_[last]) -
+           s.group_side_[s.cross_by_block_[c0]];
+  }
+
+  // Laps of one thread's force pass into its PassPhases; nothing at all unless DEMCAL_PHASE_TIMING.
+  struct PhaseLaps {
+#ifdef DEMCAL_PHASE_TIMING
+    PassPhases& phases;
+    std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
+    void lap(double PassPhases::*part) {
+      const auto now = std::chrono::steady_clock::now();
+      phases.*part += std::chrono::duration<double>(now - last).count();
+      last = now;
+    }
+    void count(std::int64_t PassPhases::*what, std::int64_t n) { phases.*what += n; }
+#else
+    void lap(double PassPhases::*) {}
+    void count(std::int64_t PassPhases::*, std::int64_t) {}
+#endif
+  };
+
   // All forces of a step in one parallel region: per block (one per thread) the cross groups whose
   // body b it holds, then its pair sums, gravity and fields, and its wall contacts. The only wait is
   // for the side of a cross group that body a's block adds, and that block comes to it last.
@@ -871,6 +899,9 @@ struct System::Impl {
     const auto team_size = static_cast<size_t>(std::max(1, s.settings_.threads));
     if (impl.thread_scratch.size() < team_size) impl.thread_scratch.resize(team_size);
     if (nblocks > 1) impl.pass_end.assign(team_size, {});
+#ifdef DEMCAL_PHASE_TIMING
+    if (s.pass_phases_.size() < team_size) s.pass_phases_.resize(team_size);
+#endif
     const std::int64_t evaluation = ++impl.evaluation;
     parallel_region(s.settings_.threads, [&] {
       // Each thread's own copies of what every contact and body reads: the originals lie in the calling
@@ -887,6 +918,11 @@ struct System::Impl {
       batches.spheres.count = batches.members.count = scratch.batch.lanes.count = 0;
       scratch.batch.streak = -1;
       auto start = nblocks > 1 ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+#ifdef DEMCAL_PHASE_TIMING
+      PhaseLaps laps{s.pass_phases_[t]};
+#else
+      PhaseLaps laps;
+#endif
       // First the cross groups whose body b lies in this thread's blocks: those bodies' sums start with
       // them, and they wait on nothing. Through the same lanes as the groups inside the blocks, so that
       // a pair gives the same bits whichever it is (the lanes and the scalar path agree only as far as
@@ -907,13 +943,20 @@ struct System::Impl {
         }
       flush_spheres<Law, false>(cx, s, batches.spheres);
       flush_members<Law, false>(cx, s, batches.members);
-      for (int k = t; k < nblocks; k += team)
+      for (int k = t; k < nblocks; k += team) {
         impl.cross_done[k].evaluation.store(evaluation, std::memory_order_release);
+        laps.count(&PassPhases::cross_pairs, cross_pairs_of(s, k));
+      }
+      laps.lap(&PassPhases::cross_s);
       // Then the blocks. A block reaches its own cross groups (its bodies a, near the next block) last,
       // so the thread that computed them has long finished: the threads meet once per step, at its end.
       Displacements moved;
       for (int k = t; k < nblocks; k += team) {
         block_pairs<Law>(cx, s, k, batches, evaluation);
+        laps.lap(&PassPhases::walk_s);
+        laps.count(&PassPhases::listed_pairs,
+                   s.group_start_[s.block_group_[k + 1]] - s.group_start_[s.block_group_[k]]);
+        laps.count(&PassPhases::bodies, s.block_body_[k + 1] - s.block_body_[k]);
         for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
           gather_body(s, i);
           // Most bodies are far from every wall and touched none last time: nothing to do (a call
@@ -922,8 +965,10 @@ struct System::Impl {
             wall_contacts<Law>(s, i, scratch);
         }
         flush_walls<Law>(s, scratch.batch);
+        laps.lap(&PassPhases::gather_and_walls_s);
         if (advance_h > 0)
           moved.merge(s.advance_block(motion, s.block_body_[k], s.block_body_[k + 1], advance_h, true));
+        laps.lap(&PassPhases::advance_s);
         if (nblocks > 1) {
           const auto now = std::chrono::steady_clock::now();
           s.block_seconds_[k] += std::chrono::duration<double>(now - start).count();

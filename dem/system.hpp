@@ -148,6 +148,16 @@ class System {
   // histories, the wall candidates and the force blocks), summed over the builds.
   double list_build_seconds() const { return list_build_seconds_; }
   std::size_t pair_list_size() const { return pairs_.size(); }
+  // Where each thread's force passes spent their time, summed over the passes, in a build configured
+  // with -DDEMCAL_PHASE_TIMING=ON (empty in others, whose passes read no clock for it). The cross
+  // groups a thread computes first, the walk over its blocks' groups (their listed pairs include the
+  // cross groups of its bodies a, whose sides it only adds), the gather with the wall contacts, and
+  // the advance of its bodies. bench/phase_breakdown.sh prints them.
+  struct alignas(64) PassPhases {  // a line per thread: each thread adds to its own
+    double cross_s = 0, walk_s = 0, gather_and_walls_s = 0, advance_s = 0;
+    std::int64_t cross_pairs = 0, listed_pairs = 0, bodies = 0;
+  };
+  const std::vector<PassPhases>& pass_phases() const { return pass_phases_; }
 
   // Parallel loop helper that honours settings().threads.
   int threads() const { return settings_.threads; }
@@ -319,6 +329,7 @@ class System {
   std::int64_t balance_step_ = 0, block_draws_ = 0;
   double pass_wait_seconds_ = 0;   // force_pass_wait_seconds()
   double list_build_seconds_ = 0;  // list_build_seconds()
+  std::vector<PassPhases> pass_phases_;
   // The bodies of each thread, [blocks[k], blocks[k+1]): the force blocks, so that every body loop of
   // a step gives a thread the same bodies.
   const std::vector<int>& thread_blocks();
