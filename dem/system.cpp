@@ -285,7 +285,19 @@ struct System::Impl {
     }
   }
 
-  using SphereBatch = SphereContactBatch;
+  // The sphere lanes of a block's walk, with the sides of cross groups reached while lanes were waiting:
+  // each goes into its body's sum when the batch is computed, after the lanes before it and before
+  // those after it, so that every sum keeps the pair order without computing a part-filled batch at
+  // each cross group (one per body a near the next block, each with a few lanes).
+  struct SphereBatch : SphereContactBatch {
+    struct DeferredSide {
+      int lane;  // the lanes before it go first
+      int body, side;
+    };
+    static constexpr int kDeferred = 16;
+    DeferredSide deferred[kDeferred];
+    int deferred_count = 0;
+  };
   using MemberBatch = MemberContactBatch;
   // A thread's two batches. At most one holds contacts at a time: each is computed and added before a
   // contact goes into the other, so every body's sum keeps the pair order.
@@ -382,22 +394,38 @@ struct System::Impl {
   // pairs as body a lie together): its sum stays in registers for the streak instead of being loaded and
   // stored once per contact, each add waiting on the store before it. Body b is never the streak's body
   // (b > a, and a only grows), so the adds are the same as one by one, in the same order.
+  // A deferred cross side is added as a lane's side of body a would be: its body comes after the bodies
+  // a of the lanes before it and before those of the lanes after it.
   template <class Rolling, class Batch>
   DEMCAL_ALWAYS_INLINE static void unstage_into_sums(System& s, Batch& b) {
     int streak = -1;
     BodySums sums_a;
+    const auto into_streak = [&](int body) {
+      if (body == streak) return;
+      if (streak >= 0) s.body_sums_[streak] = sums_a;
+      streak = body;
+      sums_a = s.body_sums_[streak];
+    };
+    constexpr bool kDeferring = std::is_same_v<Batch, SphereBatch>;
+    int next = 0;  // the next deferred side
+    const auto deferred_before = [&](int l) {
+      if constexpr (kDeferring)
+        for (; next < b.deferred_count && b.deferred[next].lane == l; ++next) {
+          into_streak(b.deferred[next].body);
+          add_side(sums_a, s.pair_side_[static_cast<size_t>(b.deferred[next].side)]);
+        }
+    };
     for (int l = 0; l < b.count; ++l) {
+      deferred_before(l);
       const Pair& pr = store_history<Rolling>(s, b, l);
-      if (pr.body_a != streak) {
-        if (streak >= 0) s.body_sums_[streak] = sums_a;
-        streak = pr.body_a;
-        sums_a = s.body_sums_[streak];
-      }
+      into_streak(pr.body_a);
       add_side(sums_a, side_a(b, l));
       add_side(s.body_sums_[pr.body_b], side_b(b, l));
     }
+    deferred_before(b.count);
     if (streak >= 0) s.body_sums_[streak] = sums_a;
     b.count = 0;
+    if constexpr (kDeferring) b.deferred_count = 0;
   }
 
   // Computes the batch and adds each contact to its bodies' sums, in lane order (pair index order).
@@ -585,9 +613,9 @@ struct System::Impl {
         }
         continue;
       }
-      flush_spheres<Law, true>(cx, s, batch);
       flush_members<Law, true>(cx, s, members);
       if (!s.group_cross_[g]) {
+        flush_spheres<Law, true>(cx, s, batch);
         if (p1 - p0 == 1)
           lone_pair<Law, true>(cx, s, p0, -1);
         else
@@ -596,10 +624,18 @@ struct System::Impl {
       }
       // The group's bodies from its record: its first pair's line was last written by the other thread.
       await_cross(s, s.group_bodies_[g][1], evaluation, ready);
-      BodySums& sums = s.body_sums_[s.group_bodies_[g][0]];
+      const int body = s.group_bodies_[g][0];
       const int side0 = s.group_side_[g];
-      for (int p = p0; p < p1; ++p)
-        if (s.pair_touch_[p]) add_side(sums, s.pair_side_[static_cast<size_t>(side0 + p - p0)]);
+      for (int p = p0; p < p1; ++p) {
+        if (!s.pair_touch_[p]) continue;
+        const int side = side0 + (p - p0);
+        if (batch.count > 0 && batch.deferred_count == SphereBatch::kDeferred)
+          flush_spheres<Law, true>(cx, s, batch);
+        if (batch.count > 0)
+          batch.deferred[batch.deferred_count++] = {batch.count, body, side};
+        else
+          add_side(s.body_sums_[body], s.pair_side_[static_cast<size_t>(side)]);
+      }
     }
     flush_spheres<Law, true>(cx, s, batch);
     flush_members<Law, true>(cx, s, members);
@@ -916,6 +952,7 @@ struct System::Impl {
       Batches& batches = impl.thread_scratch[t]->batches;
       // Empty after every pass that ended; not after one that threw.
       batches.spheres.count = batches.members.count = scratch.batch.lanes.count = 0;
+      batches.spheres.deferred_count = 0;
       scratch.batch.streak = -1;
       auto start = nblocks > 1 ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
 #ifdef DEMCAL_PHASE_TIMING
