@@ -658,6 +658,33 @@ struct System::Impl {
     if (sums.contacts != 0) sums = BodySums{};
   }
 
+  // gather_body for the bodies [i0, i1). Without force fields, one loop over local pointers that keeps
+  // each body's sums in registers: gather_body's stores may alias everything it reads (the fields get
+  // the system), so there each body's force and torques went to memory and back. The same operations
+  // in the same order (0 + t, not t, keeps gather_body's +0 for a -0 sum).
+  static void gather_bodies(System& s, int i0, int i1) {
+    if (!s.fields_.empty()) {
+      for (int i = i0; i < i1; ++i) gather_body(s, i);
+      return;
+    }
+    const Vec3 g = s.settings_.gravity;
+    const double* const mass = s.mass_.data();
+    Vec3* const force = s.force_.data();
+    Vec3* const torque = s.torque_.data();
+    Vec3* const rolling = s.rolling_torque_.data();
+    int* const contacts = s.b_contacts_.data();
+    BodySums* const all_sums = s.body_sums_.data();
+    for (int i = i0; i < i1; ++i) {
+      BodySums& sums = all_sums[i];
+      const Vec3 f = mass[i] * g;
+      force[i] = f + sums.force;
+      torque[i] = Vec3::Zero() + sums.torque;
+      rolling[i] = Vec3::Zero() + sums.rolling;
+      contacts[i] = sums.contacts;
+      if (sums.contacts != 0) sums = BodySums{};
+    }
+  }
+
   // Thread-written scratch of the wall search, a cache line (or two) per element (see ThreadScratch).
   struct alignas(64) WallTouch {
     int member, wall, feature;
@@ -994,13 +1021,14 @@ struct System::Impl {
         laps.count(&PassPhases::listed_pairs,
                    s.group_start_[s.block_group_[k + 1]] - s.group_start_[s.block_group_[k]]);
         laps.count(&PassPhases::bodies, s.block_body_[k + 1] - s.block_body_[k]);
-        for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i) {
-          gather_body(s, i);
-          // Most bodies are far from every wall and touched none last time: nothing to do (a call
-          // for each of them cost a tenth of the wall search).
-          if (nw > 0 && (s.b_wall_mask_[i] | static_cast<std::uint64_t>(s.b_wall_contacts_[i])) != 0)
-            wall_contacts<Law>(s, i, scratch);
-        }
+        gather_bodies(s, s.block_body_[k], s.block_body_[k + 1]);
+        // Most bodies are far from every wall and touched none last time: nothing to do (a call for
+        // each of them cost a tenth of the wall search). A wall contact adds to its body's force after
+        // the body's pair sums, as before.
+        if (nw > 0)
+          for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i)
+            if ((s.b_wall_mask_[i] | static_cast<std::uint64_t>(s.b_wall_contacts_[i])) != 0)
+              wall_contacts<Law>(s, i, scratch);
         flush_walls<Law>(s, scratch.batch);
         laps.lap(&PassPhases::gather_and_walls_s);
         if (advance_h > 0)
