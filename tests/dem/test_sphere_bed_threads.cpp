@@ -1,5 +1,7 @@
 // A bed of plain spheres, the benchmark's kind of scene, on one, two and three threads: the sphere lanes,
-// the pairs between the threads' blocks and the sides those add into sums must give the same bits.
+// the pairs between the threads' blocks and the sides those add into sums must give the same bits. And
+// with a force field that adds nothing: the bodies' forces are gathered one body at a time where there
+// are fields and in one loop where there are none, and both must give the same bits.
 #include <catch2/catch.hpp>
 #include <memory>
 #include <random>
@@ -12,9 +14,18 @@ using namespace demcal::dem::testing;
 
 namespace {
 
+// Adds zero force and torque: changes nothing but the way the engine gathers the forces.
+class NoForce : public BodyForceField {
+ public:
+  void apply(int /*body*/, const System& /*s*/, Vec3& force, Vec3& torque) const override {
+    force += Vec3::Zero();
+    torque += Vec3::Zero();
+  }
+};
+
 // 1000 spheres of 1 mm on a jittered grid 2.05 mm apart in a 30 mm box, falling with random velocities,
 // with the benchmark's coefficients; the state after `steps` steps.
-std::vector<double> sphere_bed(int threads, int steps, std::size_t& cross) {
+std::vector<double> sphere_bed(int threads, int steps, std::size_t& cross, bool null_field = false) {
   PairProperties p;
   p.restitution = 0.21;
   p.static_friction = 0.24;
@@ -42,6 +53,7 @@ std::vector<double> sphere_bed(int threads, int steps, std::size_t& cross) {
     const Vec3 jitter = 1e-5 * Vec3(u(rng), u(rng), u(rng));
     s.add_body(t, 0, grid + jitter, Quat::Identity(), Vec3(0.2 * u(rng), 0.2 * u(rng), -0.3 + 0.2 * u(rng)));
   }
+  if (null_field) s.add_force_field(std::make_shared<NoForce>());
   cross = 0;
   for (int done = 0; done < steps; done += 100) {
     s.step(100);
@@ -68,6 +80,19 @@ TEST_CASE("a bed of spheres gives the same bits on one, two and three threads", 
     REQUIRE(one.size() == many.size());
     std::size_t differ = 0;
     for (std::size_t i = 0; i < one.size(); ++i) differ += one[i] != many[i];
+    CHECK(differ == 0);
+  }
+}
+
+TEST_CASE("a force field that adds nothing leaves a bed of spheres as it is, to the bit", "[dem][threads]") {
+  std::size_t cross = 0;
+  for (const int threads : {1, 2}) {
+    INFO("threads " << threads);
+    const auto plain = sphere_bed(threads, 2000, cross);
+    const auto with_field = sphere_bed(threads, 2000, cross, true);
+    REQUIRE(plain.size() == with_field.size());
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < plain.size(); ++i) differ += plain[i] != with_field[i];
     CHECK(differ == 0);
   }
 }
