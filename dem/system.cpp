@@ -1023,8 +1023,9 @@ struct System::Impl {
         laps.count(&PassPhases::bodies, s.block_body_[k + 1] - s.block_body_[k]);
         gather_bodies(s, s.block_body_[k], s.block_body_[k + 1]);
         // Most bodies are far from every wall and touched none last time: nothing to do (a call for
-        // each of them cost a tenth of the wall search). A wall contact adds to its body's force after
-        // the body's pair sums, as before.
+        // each of them cost a tenth of the wall search). A body's wall contacts add to its force and
+        // torques after its pair sums went in. In its own loop: called from inside the gather loop, the
+        // search cost that loop about a third of a one-thread step's gather and walls.
         if (nw > 0)
           for (int i = s.block_body_[k]; i < s.block_body_[k + 1]; ++i)
             if ((s.b_wall_mask_[i] | static_cast<std::uint64_t>(s.b_wall_contacts_[i])) != 0)
