@@ -1,6 +1,7 @@
 #include "dem/sphere_advance.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 namespace demcal::dem {
@@ -100,13 +101,31 @@ DEMCAL_ALWAYS_INLINE inline Displacements advance_spheres_with(const SphereMotio
     axis[v] = spinning ? ox / on : 0.0, axis[v + 1] = spinning ? oy / on : 0.0,
     axis[v + 2] = spinning ? oz / on : 0.0;
   }
-  Displacements moved;
+  // Sphere i's one member is i + shift (members body by body). The displacements' maxima and minima are
+  // taken as partial ones per lane: they are exact, so the lanes combine to what one pass in order gives,
+  // and the loop does not wait on one min or max after another (a pass that did was +2-3 % of a bed's
+  // step).
+  const int shift = m.first_member[i0] - i0;
+  assert(m.first_member[i1 - 1] == i1 - 1 + shift);
+  double* const member_pos = m.member_pos->data();
+  const double* const at_build = m.member_pos_at_build->data();
+  const Displacements none;
+  double max_sq = none.max_sq, lo_x = none.lo[0], lo_y = none.lo[1], lo_z = none.lo[2], hi_x = none.hi[0],
+         hi_y = none.hi[1], hi_z = none.hi[2];
+#pragma omp simd reduction(max : max_sq, hi_x, hi_y, hi_z) reduction(min : lo_x, lo_y, lo_z)
   for (int i = i0; i < i1; ++i) {
-    const int k = m.first_member[i];
-    m.member_pos[k] = m.pos[i];
-    const Vec3 d = m.member_pos[k] - m.member_pos_at_build[k];
-    moved.add(d.x(), d.y(), d.z(), d.squaredNorm());
+    const int v = 3 * i, u = 3 * (i + shift);
+    const double px = pos[v], py = pos[v + 1], pz = pos[v + 2];
+    member_pos[u] = px, member_pos[u + 1] = py, member_pos[u + 2] = pz;
+    const double dx = px - at_build[u], dy = py - at_build[u + 1], dz = pz - at_build[u + 2];
+    max_sq = std::max(max_sq, dot3(dx, dy, dz, dx, dy, dz));
+    lo_x = std::min(lo_x, dx), lo_y = std::min(lo_y, dy), lo_z = std::min(lo_z, dz);
+    hi_x = std::max(hi_x, dx), hi_y = std::max(hi_y, dy), hi_z = std::max(hi_z, dz);
   }
+  Displacements moved;
+  moved.max_sq = max_sq;
+  moved.lo[0] = lo_x, moved.lo[1] = lo_y, moved.lo[2] = lo_z;
+  moved.hi[0] = hi_x, moved.hi[1] = hi_y, moved.hi[2] = hi_z;
   return moved;
 }
 

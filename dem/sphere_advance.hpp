@@ -36,7 +36,8 @@ DEMCAL_ALWAYS_INLINE inline double rolling_stop_scale(const Vec3& w, const Vec3&
 // since the last list build. The scalar form of advance_spheres, which the tests hold the lanes to.
 double advance_sphere(const SphereMotion& m, int i, double kick_h, double h);
 
-// Spheres [i0, i1), the same updates; returns their members' displacements.
+// Spheres [i0, i1), the same updates; returns their members' displacements. Their members lie in the
+// spheres' order, as the engine stores them (body by body): sphere i's is first_member[i0] + (i - i0).
 Displacements advance_spheres(const SphereMotion& m, int i0, int i1, double kick_h, double h);
 
 }  // namespace demcal::dem

@@ -13,14 +13,15 @@ using namespace demcal::dem;
 
 namespace {
 
-// The arrays of n spheres, one member each (members in reverse order, so the member index matters).
+// The arrays of n spheres, one member each, in the spheres' order as the engine stores them, from member
+// `shift` on (as behind a clump's members), so that the member index matters.
 struct Spheres {
   std::vector<Vec3> vel, angmom, pos, omega, axis, force, torque, rolling, inv_inertia, member_pos, at_build;
   std::vector<Quat> quat;
   std::vector<double> spin, mass;
   std::vector<int> first;
 
-  Spheres(int n, std::mt19937_64& rng) {
+  Spheres(int n, std::mt19937_64& rng, int shift = 3) {
     std::uniform_real_distribution<double> u(-1, 1), unit(0, 1);
     const auto vec = [&](double scale) { return Vec3(scale * Vec3(u(rng), u(rng), u(rng))); };
     for (int i = 0; i < n; ++i) {
@@ -41,7 +42,11 @@ struct Spheres {
       quat.push_back(Quat(u(rng), u(rng), u(rng), u(rng)).normalized());
       spin.push_back(0);
       mass.push_back(1e-5 * (0.5 + unit(rng)));
-      first.push_back(n - 1 - i);
+      first.push_back(i + shift);
+      member_pos.push_back(Vec3::Zero());
+      at_build.push_back(vec(0.05));
+    }
+    for (int k = 0; k < shift; ++k) {
       member_pos.push_back(Vec3::Zero());
       at_build.push_back(vec(0.05));
     }
@@ -69,8 +74,10 @@ bool same(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
 
 TEST_CASE("sphere step lanes give the scalar step's bits", "[integrator][lanes]") {
   const int n = 203;  // not a multiple of any vector width
+  const int shift = GENERATE(0, 3);
+  INFO("members from " << shift << " on");
   std::mt19937_64 rng(4242);
-  Spheres scalar(n, rng);
+  Spheres scalar(n, rng, shift);
   Spheres lanes = scalar;
   const double h = 1e-5;
   int stopped = 0;
@@ -81,9 +88,24 @@ TEST_CASE("sphere step lanes give the scalar step's bits", "[integrator][lanes]"
     const std::vector<Vec3> before = scalar.angmom;
     for (int i = 0; i < n; ++i) moved_scalar = std::max(moved_scalar, advance_sphere(ms, i, kick_h, h));
     // Runs of every length from 1 to 13, as the engine's blocks cut them.
-    for (int i0 = 0, len = 1; i0 < n; i0 += len, len = len % 13 + 1)
-      moved_lanes = std::max(moved_lanes, advance_spheres(ml, i0, std::min(n, i0 + len), kick_h, h).max_sq);
+    Displacements box_lanes;
+    for (int i0 = 0, len = 1; i0 < n; i0 += len, len = len % 13 + 1) {
+      const Displacements run = advance_spheres(ml, i0, std::min(n, i0 + len), kick_h, h);
+      moved_lanes = std::max(moved_lanes, run.max_sq);
+      box_lanes.merge(run);
+    }
     CHECK(same_bits(&moved_scalar, &moved_lanes, 1));
+    // The box of the members' displacements, as the list build's test reads it.
+    Displacements box_scalar;
+    for (int i = 0; i < n; ++i) {
+      const int k = scalar.first[i];
+      const Vec3 d = scalar.member_pos[k] - scalar.at_build[k];
+      box_scalar.add(d.x(), d.y(), d.z(), d.squaredNorm());
+    }
+    for (int c = 0; c < 3; ++c) {
+      CHECK(box_lanes.lo[c] == box_scalar.lo[c]);
+      CHECK(box_lanes.hi[c] == box_scalar.hi[c]);
+    }
     CHECK(moved_scalar > 0);
     if (step == 0)
       for (int i = 2; i < n; i += 5) stopped += scalar.angmom[i].norm() < 0.1 * before[i].norm();
