@@ -641,32 +641,18 @@ struct System::Impl {
     flush_members<Law, true>(cx, s, members);
   }
 
-  // Gravity, force fields and the member-pair contributions of body i.
-  DEMCAL_ALWAYS_INLINE static void gather_body(System& s, int i) {
-    s.force_[i] = s.mass_[i] * s.settings_.gravity;
-    s.torque_[i].setZero();
-    s.rolling_torque_[i].setZero();
-    for (const auto& field : s.fields_) field->apply(s.id_[i], s, s.force_[i], s.torque_[i]);
-    BodySums& sums = s.body_sums_[i];
-    s.force_[i] += sums.force;
-    s.torque_[i] += sums.torque;
-    s.rolling_torque_[i] += sums.rolling;
-    s.b_contacts_[i] = sums.contacts;
-    // Emptied for the next evaluation here, where they were just read, and only if a contact added to
-    // them: most bodies of a falling or sparse packing have none, and a pass that emptied every body's
-    // sums before the pairs cost about a sixth of such a step.
-    if (sums.contacts != 0) sums = BodySums{};
-  }
-
-  // gather_body for the bodies [i0, i1). Without force fields, one loop over local pointers that keeps
-  // each body's sums in registers: gather_body's stores may alias everything it reads (the fields get
-  // the system), so there each body's force and torques went to memory and back. The same operations
-  // in the same order (0 + t, not t, keeps gather_body's +0 for a -0 sum).
+  // Gravity, force fields and the member-pair contributions of the bodies [i0, i1). A body's force and
+  // torques are formed in locals and stored once: formed in the arrays, every store could alias what
+  // the next line reads (the fields get the system), and each went to memory and back. Without fields
+  // the loop has no call at all (a field loop left in it, even empty, cost about 1 % of a bed's step).
   static void gather_bodies(System& s, int i0, int i1) {
-    if (!s.fields_.empty()) {
-      for (int i = i0; i < i1; ++i) gather_body(s, i);
-      return;
-    }
+    if (s.fields_.empty())
+      gather_bodies_with<false>(s, i0, i1);
+    else
+      gather_bodies_with<true>(s, i0, i1);
+  }
+  template <bool kFields>
+  static void gather_bodies_with(System& s, int i0, int i1) {
     const Vec3 g = s.settings_.gravity;
     const double* const mass = s.mass_.data();
     Vec3* const force = s.force_.data();
@@ -675,12 +661,18 @@ struct System::Impl {
     int* const contacts = s.b_contacts_.data();
     BodySums* const all_sums = s.body_sums_.data();
     for (int i = i0; i < i1; ++i) {
+      Vec3 f = mass[i] * g;
+      Vec3 t = Vec3::Zero();
+      if constexpr (kFields)
+        for (const auto& field : s.fields_) field->apply(s.id_[i], s, f, t);
       BodySums& sums = all_sums[i];
-      const Vec3 f = mass[i] * g;
       force[i] = f + sums.force;
-      torque[i] = Vec3::Zero() + sums.torque;
+      torque[i] = t + sums.torque;
       rolling[i] = Vec3::Zero() + sums.rolling;
       contacts[i] = sums.contacts;
+      // Emptied for the next evaluation here, where they were just read, and only if a contact added to
+      // them: most bodies of a falling or sparse packing have none, and a pass that emptied every
+      // body's sums before the pairs cost about a sixth of such a step.
       if (sums.contacts != 0) sums = BodySums{};
     }
   }
@@ -1568,7 +1560,7 @@ void System::build_force_blocks() {
   const int nb = num_bodies();
   const int ng = static_cast<int>(group_start_.size()) - 1;
   const int nblocks = std::max(1, settings_.threads);
-  // Zero from here on: gather_body empties every sum it reads something from.
+  // Zero from here on: gather_bodies empties every sum it reads something from.
   if (body_sums_.size() != static_cast<size_t>(nb)) body_sums_.assign(static_cast<size_t>(nb), BodySums{});
   // Block boundaries at about equal shares of the work of a step: a body's listed pairs (as body a)
   // plus its members' integration and gather, and their wall contacts where a wall is near. The shares
