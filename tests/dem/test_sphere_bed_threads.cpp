@@ -1,7 +1,7 @@
 // A bed of plain spheres, the benchmark's kind of scene, on one, two and three threads: the sphere lanes,
 // the pairs between the threads' blocks and the sides those add into sums must give the same bits. And
-// with a force field that adds nothing: the bodies' forces are gathered one body at a time where there
-// are fields and in one loop where there are none, and both must give the same bits.
+// with a force field that adds nothing: the gather applies the fields only where there are any, and
+// with or without that call the forces must have the same bits.
 #include <catch2/catch.hpp>
 #include <memory>
 #include <random>
