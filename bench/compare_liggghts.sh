@@ -7,6 +7,9 @@
 # it also prints the median and range of the ratios taken within each round, and holds those medians to
 # the engine's speed targets: TARGET_RATIO (2.0) x LIGGGHTS's rate on one thread and TARGET_SPEED_UP (1.8)
 # x demcal's one-thread rate on two threads (needs the thread counts 1 and 2).
+# LIGGGHTS_RANKS (default 1) lists the MPI rank counts LIGGGHTS runs on, each in every round: more than one
+# rank splits the box into side-by-side slabs across x (processors N 1 1, as demcal's threads split the
+# bed), and the script prints LIGGGHTS's own speed-up and demcal's rate against LIGGGHTS's on as many cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -14,32 +17,61 @@ deck=${DECK:-$root/../shared/bench/liggghts-settle.in}
 steps=${STEPS:-30000}
 threads=("$@"); [[ ${#threads[@]} -eq 0 ]] && threads=(1 2)
 command -v liggghts >/dev/null || { echo "liggghts not found: DEMCAL_WITH_LIGGGHTS=1 bash scripts/setup" >&2; exit 1; }
+read -r -a ranks <<< "${LIGGGHTS_RANKS:-1}"
+for n in "${ranks[@]}"; do
+  [[ $n =~ ^[1-9][0-9]*$ ]] || { echo "LIGGGHTS_RANKS: '$n' is not a positive rank count" >&2; exit 2; }
+  if [[ $n != 1 ]] && ! command -v mpirun >/dev/null; then
+    echo "LIGGGHTS_RANKS=$n needs mpirun (Debian's openmpi-bin, a dependency of liggghts)" >&2
+    exit 1
+  fi
+done
 [[ -x build/demcal ]] || bash scripts/build
 out=$(mktemp -d)
 repeats=${REPEATS:-1}
 sed "s/^run 30000/run $steps/" "$deck" > "$out/deck.in"
+for n in "${ranks[@]}"; do
+  [[ $n == 1 ]] || sed "s/^\(atom_style .*\)$/\1\nprocessors $n 1 1/" "$out/deck.in" > "$out/deck-$n.in"
+done
 for ((r = 0; r < repeats; r++)); do
   for t in "${threads[@]}"; do
     build/demcal bench settle --spheres 8000 --steps "$steps" --threads "$t" --json "$out/demcal-$t-$r.json" >/dev/null
   done
   ( cd "$out" && OMP_NUM_THREADS=1 liggghts -in deck.in > "liggghts-$r.log" )
+  for n in "${ranks[@]}"; do
+    [[ $n == 1 ]] && continue
+    ( cd "$out" && OMP_NUM_THREADS=1 mpirun --allow-run-as-root --oversubscribe -np "$n" liggghts -in "deck-$n.in" \
+        > "liggghts-$n-$r.log" )
+  done
 done
-python3 - "$out" "$steps" "$repeats" "${threads[@]}" <<'PY'
+python3 - "$out" "$steps" "$repeats" "${ranks[*]}" "${threads[@]}" <<'PY'
 import json, os, re, statistics, sys
-out, steps, repeats, threads = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4:]
+out, steps, repeats, ranks, threads = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4].split(), sys.argv[5:]
 round_medians = {}
 def spread(rates):
     return "" if len(rates) < 2 else f" (runs {min(rates)/1e6:.3f}-{max(rates)/1e6:.3f})"
-lig_rates = []
-for r in range(repeats):
-    log = open(f"{out}/liggghts-{r}.log").read()
+def liggghts_run(name):
+    """The rate of one LIGGGHTS log and its last thermo line's kinetic energy and centre-of-mass height."""
+    log = open(f"{out}/{name}").read()
     loops = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", log)
     wall, nsteps, atoms = float(loops[-1][0]), int(loops[-1][1]), int(loops[-1][2])
-    lig_rates.append(atoms * nsteps / wall)
-thermo = [l.split() for l in log.splitlines() if re.match(r"^\s*\d+\s+\d+\s+\S+\s+\S+\s*$", l)]
-ke, zcm = float(thermo[-1][2]), float(thermo[-1][3]) * 1e3
+    thermo = [l.split() for l in log.splitlines() if re.match(r"^\s*\d+\s+\d+\s+\S+\s+\S+\s*$", l)]
+    return atoms * nsteps / wall, float(thermo[-1][2]), float(thermo[-1][3]) * 1e3
+lig_rates = [liggghts_run(f"liggghts-{r}.log")[0] for r in range(repeats)]
+_, ke, zcm = liggghts_run(f"liggghts-{repeats - 1}.log")
 lig_rate = statistics.median(lig_rates)
 print(f"LIGGGHTS 3.8 (1 core): {lig_rate/1e6:8.3f} M sphere-steps/s{spread(lig_rates)}  KE {ke:.3e} J  z_cm {zcm:.3f} mm")
+lig_rates_on = {"1": lig_rates}
+for n in ranks:
+    if n == "1":
+        continue
+    runs = [liggghts_run(f"liggghts-{n}-{r}.log") for r in range(repeats)]
+    rates = [x[0] for x in runs]
+    lig_rates_on[n] = rates
+    dz = 100 * (runs[-1][2] - zcm) / zcm
+    speed_ups = [x / o for x, o in zip(rates, lig_rates)]
+    print(f"LIGGGHTS 3.8 ({n} cores, processors {n} 1 1): {statistics.median(rates)/1e6:8.3f} M sphere-steps/s"
+          f"{spread(rates)}  z_cm {runs[-1][2]:.3f} mm ({dz:+.2f} % vs 1 core)  speed-up vs 1 core "
+          f"{statistics.median(speed_ups):.2f} ({min(speed_ups):.2f}-{max(speed_ups):.2f})")
 one = None
 one_rates = None
 for t in threads:
@@ -69,6 +101,10 @@ for t in threads:
         speed_up = "" if rates is one_rates else f"  speed-up vs 1 thread {rounds(speed_ups)}"
         print(f"    per round: ratio to LIGGGHTS {rounds(to_liggghts)}{speed_up}")
         round_medians[t] = (statistics.median(to_liggghts), statistics.median(speed_ups))
+    if t != "1" and t in lig_rates_on:
+        same_cores = [x / l for x, l in zip(rates, lig_rates_on[t])]
+        print(f"    against LIGGGHTS on {t} cores: {statistics.median(same_cores):.2f}"
+              f" ({min(same_cores):.2f}-{max(same_cores):.2f}) per round")
 # The targets, held to the medians of the per-round ratios (a single round on a shared machine can land on
 # either side of them).
 if threads[0] == "1" and "2" in round_medians:
