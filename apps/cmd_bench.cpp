@@ -1,9 +1,11 @@
-// `demcal bench settle|clumps`: engine throughput on fixed scenes, written as JSON.
+// `demcal bench settle|clumps|cores`: engine throughput on fixed scenes, and the machine's core-to-core
+// latency, written as JSON.
 #include <boost/program_options.hpp>
 #include <fstream>
 #include <iostream>
 
 #include "apps/command.hpp"
+#include "bench/core_latency.hpp"
 #include "bench/settle_scene.hpp"
 
 namespace po = boost::program_options;
@@ -12,7 +14,7 @@ namespace {
 
 int run_bench(const std::vector<std::string>& args) {
   std::string scene = args.empty() ? "" : args[0];
-  po::options_description opts("demcal bench settle|clumps [options]");
+  po::options_description opts("demcal bench settle|clumps|cores [options]");
   demcal::bench::SettleOptions settle;
   demcal::bench::ClumpBoxOptions clumps;
   std::string json_path;
@@ -33,15 +35,19 @@ int run_bench(const std::vector<std::string>& args) {
   std::vector<std::string> rest(args.begin() + (args.empty() ? 0 : 1), args.end());
   po::store(po::command_line_parser(rest).options(opts).run(), vm);
   po::notify(vm);
-  if (vm.count("help") || (scene != "settle" && scene != "clumps")) {
+  if (vm.count("help") || (scene != "settle" && scene != "clumps" && scene != "cores")) {
     std::cout
         << opts
         << "\nscenes:\n  settle   8000 spheres settling in a 60 x 60 mm box (the LIGGGHTS deck's set-up)\n"
-        << "  clumps   stem pieces of about 50 spheres each falling into an 80 x 80 mm box\n";
+        << "  clumps   stem pieces of about 50 spheres each falling into an 80 x 80 mm box\n"
+        << "  cores    the machine's one-way latency of a written cache line between its first two CPUs,\n"
+        << "           which the two-thread rates depend on (not the engine's)\n";
     return vm.count("help") ? 0 : 1;
   }
   nlohmann::json result;
-  if (scene == "settle") {
+  if (scene == "cores") {
+    result = demcal::bench::run_core_latency({});
+  } else if (scene == "settle") {
     settle.threads = threads;
     if (steps >= 0) settle.steps = steps;
     result = demcal::bench::run_settle(settle);

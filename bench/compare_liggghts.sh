@@ -33,6 +33,7 @@ for n in "${ranks[@]}"; do
   [[ $n == 1 ]] || sed "s/^\(atom_style .*\)$/\1\nprocessors $n 1 1/" "$out/deck.in" > "$out/deck-$n.in"
 done
 for ((r = 0; r < repeats; r++)); do
+  build/demcal bench cores --json "$out/cores-$r.json" >/dev/null
   for t in "${threads[@]}"; do
     build/demcal bench settle --spheres 8000 --steps "$steps" --threads "$t" --json "$out/demcal-$t-$r.json" >/dev/null
   done
@@ -56,6 +57,11 @@ def liggghts_run(name):
     wall, nsteps, atoms = float(loops[-1][0]), int(loops[-1][1]), int(loops[-1][2])
     thermo = [l.split() for l in log.splitlines() if re.match(r"^\s*\d+\s+\d+\s+\S+\s+\S+\s*$", l)]
     return atoms * nsteps / wall, float(thermo[-1][2]), float(thermo[-1][3]) * 1e3
+# The machine's state in each round: the several-thread rates move with how fast a written line reaches
+# the other core (demcal bench cores).
+latencies = [json.load(open(f"{out}/cores-{r}.json"))["one_way_ns"] for r in range(repeats)]
+print(f"core-to-core latency (demcal bench cores): {statistics.median(latencies):.0f} ns one way"
+      f"{'' if repeats < 2 else f' (rounds {min(latencies):.0f}-{max(latencies):.0f})'}")
 lig_rates = [liggghts_run(f"liggghts-{r}.log")[0] for r in range(repeats)]
 _, ke, zcm = liggghts_run(f"liggghts-{repeats - 1}.log")
 lig_rate = statistics.median(lig_rates)

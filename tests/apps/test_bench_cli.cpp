@@ -1,11 +1,13 @@
 // The bench scenes through the command line: they must set up and run at their default sizes (a scene
 // that fails its own domain check reports no rate at all).
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -34,4 +36,16 @@ TEST_CASE("bench settle: the deck's spheres start inside the box, above the floo
   CHECK(j.at("threads").get<int>() == 1);
   CHECK(j.at("final_com_height_mm").get<double>() > 5);
   CHECK(j.at("final_com_height_mm").get<double>() < 115);
+}
+
+TEST_CASE("bench cores: five positive one-way latencies between two distinct CPUs, the median reported") {
+  const auto j = run_bench("cores", "cores");
+  const auto cpus = j.at("cpus").get<std::vector<int>>();
+  REQUIRE(cpus.size() == 2);
+  CHECK(cpus[0] != cpus[1]);
+  auto batches = j.at("one_way_ns_batches").get<std::vector<double>>();
+  REQUIRE(batches.size() == 5);
+  for (const double ns : batches) CHECK(ns > 0);
+  std::sort(batches.begin(), batches.end());
+  CHECK(j.at("one_way_ns").get<double>() == batches[2]);
 }
