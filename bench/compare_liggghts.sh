@@ -57,8 +57,8 @@ def liggghts_run(name):
     wall, nsteps, atoms = float(loops[-1][0]), int(loops[-1][1]), int(loops[-1][2])
     thermo = [l.split() for l in log.splitlines() if re.match(r"^\s*\d+\s+\d+\s+\S+\s+\S+\s*$", l)]
     return atoms * nsteps / wall, float(thermo[-1][2]), float(thermo[-1][3]) * 1e3
-# The machine's state in each round: the several-thread rates move with how fast a written line reaches
-# the other core (demcal bench cores).
+# One sign of the machine's state in each round: how fast a written line reaches the other core (demcal
+# bench cores), which the cross pairs between the threads' blocks pay for.
 latencies = [json.load(open(f"{out}/cores-{r}.json"))["one_way_ns"] for r in range(repeats)]
 print(f"core-to-core latency (demcal bench cores): {statistics.median(latencies):.0f} ns one way"
       f"{'' if repeats < 2 else f' (rounds {min(latencies):.0f}-{max(latencies):.0f})'}")

@@ -1,8 +1,8 @@
 #pragma once
 // The machine's core-to-core latency: how long a cache line written on one core takes to reach another.
 // Two threads of the engine meet once per step and exchange the state of the bodies along their
-// blocks' boundary, so the two-thread rate moves with this figure (a virtual machine's two vCPUs may sit on
-// one core complex of the host or on two, and be moved between them).
+// blocks' boundary, so the two-thread rate depends on this figure (a virtual machine's two vCPUs may sit
+// on one core complex of the host or on two, and be moved between them).
 #include <nlohmann/json.hpp>
 
 namespace demcal::bench {
