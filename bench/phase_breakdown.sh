@@ -3,17 +3,23 @@
 # computes first, the walk over its blocks' pairs, the gather with the wall contacts and the advance,
 # in seconds and per pair or body. Builds demcal with -DDEMCAL_PHASE_TIMING=ON in build-phases (the
 # default build reads no clock for it) and runs the benchmark on each thread count given.
-# Usage: bench/phase_breakdown.sh [THREADS...]   (default: 1 2)   Env: STEPS (30000), SPHERES (8000).
+# Usage: bench/phase_breakdown.sh [THREADS...]   (default: 1 2)   Env: STEPS (30000), SPHERES (8000),
+# SCENE (settle, or clumps: the clump benchmark, 80000 steps unless STEPS says otherwise).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 threads=("$@"); [[ ${#threads[@]} -eq 0 ]] && threads=(1 2)
-steps=${STEPS:-30000} spheres=${SPHERES:-8000}
+scene=${SCENE:-settle}
+case $scene in
+  settle) scene_args=(settle --spheres "${SPHERES:-8000}" --steps "${STEPS:-30000}") ;;
+  clumps) scene_args=(clumps --steps "${STEPS:-80000}") ;;
+  *) echo "bench/phase_breakdown.sh: SCENE must be settle or clumps, not '$scene'" >&2; exit 2 ;;
+esac
 cmake -S . -B build-phases -DCMAKE_BUILD_TYPE=Release -DDEMCAL_PHASE_TIMING=ON >/dev/null
 cmake --build build-phases -j"$(nproc)" --target demcal >/dev/null
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 for t in "${threads[@]}"; do
-  build-phases/demcal bench settle --spheres "$spheres" --steps "$steps" --threads "$t" --json "$out/$t.json" >/dev/null
+  build-phases/demcal bench "${scene_args[@]}" --threads "$t" --json "$out/$t.json" >/dev/null
 done
 python3 - "$out" "${threads[@]}" <<'PY'
 import json, sys

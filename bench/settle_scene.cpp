@@ -207,11 +207,14 @@ nlohmann::json run_clump_box(const ClumpBoxOptions& o) {
   }
   s.step(1);
   const double wait0 = s.force_pass_wait_seconds(), build0 = s.list_build_seconds();
+  const std::vector<dem::System::PassPhases> phases0 = s.pass_phases();
   const auto t0 = std::chrono::steady_clock::now();
   s.step(o.steps);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   auto j = finish(s, o.steps, o.threads, wall, s.force_pass_wait_seconds() - wait0,
                   s.list_build_seconds() - build0, members);
+  if (!s.pass_phases().empty()) j["force_pass_phases"] = phase_table(s.pass_phases(), phases0);
+  j["cross_body_pairs"] = s.cross_body_pairs();
   j["pieces"] = o.pieces;
   j["resolution"] = o.resolution;
   j["members_per_piece"] = static_cast<double>(members) / o.pieces;
