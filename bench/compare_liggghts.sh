@@ -62,8 +62,9 @@ def liggghts_run(name):
 latencies = [json.load(open(f"{out}/cores-{r}.json"))["one_way_ns"] for r in range(repeats)]
 print(f"core-to-core latency (demcal bench cores): {statistics.median(latencies):.0f} ns one way"
       f"{'' if repeats < 2 else f' (rounds {min(latencies):.0f}-{max(latencies):.0f})'}")
-lig_rates = [liggghts_run(f"liggghts-{r}.log")[0] for r in range(repeats)]
-_, ke, zcm = liggghts_run(f"liggghts-{repeats - 1}.log")
+lig_runs = [liggghts_run(f"liggghts-{r}.log") for r in range(repeats)]
+lig_rates = [x[0] for x in lig_runs]
+_, ke, zcm = lig_runs[-1]
 lig_rate = statistics.median(lig_rates)
 print(f"LIGGGHTS 3.8 (1 core): {lig_rate/1e6:8.3f} M sphere-steps/s{spread(lig_rates)}  KE {ke:.3e} J  z_cm {zcm:.3f} mm")
 lig_rates_on = {"1": lig_rates}

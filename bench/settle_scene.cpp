@@ -113,30 +113,44 @@ nlohmann::json phase_table(const std::vector<dem::System::PassPhases>& now,
   return rows;
 }
 
-// wait_s, build_s: force_pass_wait_seconds and list_build_seconds over the timed steps.
-nlohmann::json finish(dem::System& s, std::int64_t steps, int threads, double wall_s, double wait_s,
-                      double build_s, int spheres) {
+// Steps the scene `steps` times on the clock (and under callgrind's instrumentation, where it runs) and
+// reports the rate, the threads' waits and list builds over those steps, the force passes' phases (in a
+// DEMCAL_PHASE_TIMING build) and the final state. `spheres`: the scene's member spheres.
+nlohmann::json timed_steps(dem::System& s, std::int64_t steps, int threads, int spheres) {
+  CALLGRIND_START_INSTRUMENTATION;
+  const double wait0 = s.force_pass_wait_seconds(), build0 = s.list_build_seconds();
+  const std::vector<dem::System::PassPhases> phases0 = s.pass_phases();
+  const auto t0 = std::chrono::steady_clock::now();
+  s.step(steps);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  CALLGRIND_STOP_INSTRUMENTATION;
+  const double wait_s = s.force_pass_wait_seconds() - wait0, build_s = s.list_build_seconds() - build0;
   double zsum = 0, msum = 0;
   for (int i = 0; i < s.num_bodies(); ++i) {
     zsum += s.mass(i) * s.position(i).z();
     msum += s.mass(i);
   }
-  return {{"sphere_steps_per_s", static_cast<double>(spheres) * static_cast<double>(steps) / wall_s},
-          {"threads", threads},
-          {"wall_s", wall_s},
-          {"steps", steps},
-          {"spheres", spheres},
-          {"bodies", s.num_bodies()},
-          {"timestep_s", s.dt()},
-          {"neighbor_rebuilds", s.neighbor_rebuilds()},
-          {"force_block_draws", s.force_block_draws()},
-          // The threads' end-of-pass waits, as a share of the team's time (threads x wall).
-          {"force_pass_wait_share", threads > 1 ? wait_s / (threads * wall_s) : 0.0},
-          // The neighbour-list builds, as a share of the wall time.
-          {"list_build_share", build_s / wall_s},
-          {"spatial_sorts", s.spatial_sorts()},
-          {"final_kinetic_energy_J", s.kinetic_energy()},
-          {"final_com_height_mm", 1e3 * zsum / msum}};
+  nlohmann::json j = {
+      {"sphere_steps_per_s", static_cast<double>(spheres) * static_cast<double>(steps) / wall_s},
+      {"threads", threads},
+      {"wall_s", wall_s},
+      {"steps", steps},
+      {"spheres", spheres},
+      {"bodies", s.num_bodies()},
+      {"timestep_s", s.dt()},
+      {"neighbor_rebuilds", s.neighbor_rebuilds()},
+      {"force_block_draws", s.force_block_draws()},
+      // The threads' end-of-pass waits, as a share of the team's time (threads x wall).
+      {"force_pass_wait_share", threads > 1 ? wait_s / (threads * wall_s) : 0.0},
+      // The neighbour-list builds, as a share of the wall time.
+      {"list_build_share", build_s / wall_s},
+      {"spatial_sorts", s.spatial_sorts()},
+      {"final_kinetic_energy_J", s.kinetic_energy()},
+      {"final_com_height_mm", 1e3 * zsum / msum},
+      // Between two threads' force blocks at the last list build.
+      {"cross_body_pairs", s.cross_body_pairs()}};
+  if (!s.pass_phases().empty()) j["force_pass_phases"] = phase_table(s.pass_phases(), phases0);
+  return j;
 }
 
 }  // namespace
@@ -160,19 +174,9 @@ nlohmann::json run_settle(const SettleOptions& o) {
        place_without_overlap(o.spheres, r, Vec3(-0.028, -0.028, 0.005), Vec3(0.028, 0.028, 0.115), o.seed))
     s.add_body(t, kStem, x);
   s.step(1 + o.warmup);  // set-up (first neighbour list), not timed, like the deck's 'run 1'
-  CALLGRIND_START_INSTRUMENTATION;
-  const double wait0 = s.force_pass_wait_seconds(), build0 = s.list_build_seconds();
-  const std::vector<dem::System::PassPhases> phases0 = s.pass_phases();
-  const auto t0 = std::chrono::steady_clock::now();
-  s.step(o.steps);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  CALLGRIND_STOP_INSTRUMENTATION;
-  auto j = finish(s, o.steps, o.threads, wall, s.force_pass_wait_seconds() - wait0,
-                  s.list_build_seconds() - build0, o.spheres);
-  if (!s.pass_phases().empty()) j["force_pass_phases"] = phase_table(s.pass_phases(), phases0);
+  auto j = timed_steps(s, o.steps, o.threads, o.spheres);
   j["warmup_steps"] = o.warmup;
   j["pairs_listed"] = s.pair_list_size();
-  j["cross_body_pairs"] = s.cross_body_pairs();  // between two threads' force blocks at the last list build
   return j;
 }
 
@@ -206,15 +210,7 @@ nlohmann::json run_clump_box(const ClumpBoxOptions& o) {
     members += static_cast<int>(s.body_template(tid).members.size());
   }
   s.step(1);
-  const double wait0 = s.force_pass_wait_seconds(), build0 = s.list_build_seconds();
-  const std::vector<dem::System::PassPhases> phases0 = s.pass_phases();
-  const auto t0 = std::chrono::steady_clock::now();
-  s.step(o.steps);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  auto j = finish(s, o.steps, o.threads, wall, s.force_pass_wait_seconds() - wait0,
-                  s.list_build_seconds() - build0, members);
-  if (!s.pass_phases().empty()) j["force_pass_phases"] = phase_table(s.pass_phases(), phases0);
-  j["cross_body_pairs"] = s.cross_body_pairs();
+  auto j = timed_steps(s, o.steps, o.threads, members);
   j["pieces"] = o.pieces;
   j["resolution"] = o.resolution;
   j["members_per_piece"] = static_cast<double>(members) / o.pieces;
