@@ -56,7 +56,7 @@ def liggghts_run(name):
     loops = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", log)
     wall, nsteps, atoms = float(loops[-1][0]), int(loops[-1][1]), int(loops[-1][2])
     thermo = [l.split() for l in log.splitlines() if re.match(r"^\s*\d+\s+\d+\s+\S+\s+\S+\s*$", l)]
-    return atoms * nsteps / wall, float(thermo[-1][2]), float(thermo[-1][3]) * 1e3
+    return atoms * nsteps / wall, float(thermo[-1][2]), float(thermo[-1][3]) * 1e3, atoms
 # One sign of the machine's state in each round: how fast a written line reaches the other core (demcal
 # bench cores), which the cross pairs between the threads' blocks pay for.
 latencies = [json.load(open(f"{out}/cores-{r}.json"))["one_way_ns"] for r in range(repeats)]
@@ -64,7 +64,7 @@ print(f"core-to-core latency (demcal bench cores): {statistics.median(latencies)
       f"{'' if repeats < 2 else f' (rounds {min(latencies):.0f}-{max(latencies):.0f})'}")
 lig_runs = [liggghts_run(f"liggghts-{r}.log") for r in range(repeats)]
 lig_rates = [x[0] for x in lig_runs]
-_, ke, zcm = lig_runs[-1]
+_, ke, zcm, lig_atoms = lig_runs[-1]
 lig_rate = statistics.median(lig_rates)
 print(f"LIGGGHTS 3.8 (1 core): {lig_rate/1e6:8.3f} M sphere-steps/s{spread(lig_rates)}  KE {ke:.3e} J  z_cm {zcm:.3f} mm")
 lig_rates_on = {"1": lig_rates}
@@ -81,9 +81,12 @@ for n in ranks:
           f"{statistics.median(speed_ups):.2f} ({min(speed_ups):.2f}-{max(speed_ups):.2f})")
 one = None
 one_rates = None
+demcal_rates = {}
 for t in threads:
     runs = [json.load(open(f"{out}/demcal-{t}-{r}.json")) for r in range(repeats)]
     rates = [d["sphere_steps_per_s"] for d in runs]
+    demcal_rates[t] = rates
+    spheres = runs[-1]["spheres"]
     rate = statistics.median(rates)
     one = one or rate
     one_rates = one_rates or rates
@@ -112,6 +115,26 @@ for t in threads:
         same_cores = [x / l for x, l in zip(rates, lig_rates_on[t])]
         print(f"    against LIGGGHTS on {t} cores: {statistics.median(same_cores):.2f}"
               f" ({min(same_cores):.2f}-{max(same_cores):.2f}) per round")
+# The parallel cost of each engine in absolute terms: per round, how much longer an N-core step took than
+# the one-core step of that round split perfectly N ways. Unlike a speed-up it does not shrink as the
+# one-core step gets slower, so it compares the two engines' parallel designs on the same cores; beside it,
+# the most the speed-up target allows demcal on two cores.
+if threads[0] == "1":
+    def cost_us(rates_n, rates_1, n, bodies):
+        return [1e6 * bodies * (1 / x - 1 / (n * o)) for x, o in zip(rates_n, rates_1)]
+    def summary(costs):
+        span = "" if len(costs) < 2 else f" ({min(costs):.1f}-{max(costs):.1f})"
+        return f"{statistics.median(costs):.1f} us{span}"
+    for t in threads[1:]:
+        n = int(t)
+        line = f"parallel cost per step on {n} cores: demcal {summary(cost_us(demcal_rates[t], one_rates, n, spheres))}"
+        if t in lig_rates_on:
+            line += f", LIGGGHTS {summary(cost_us(lig_rates_on[t], lig_rates, n, lig_atoms))}"
+        if n == 2:
+            allowed = float(os.environ.get("TARGET_SPEED_UP", "1.8"))
+            line += (f"; the {allowed:.1f}x target allows demcal "
+                     f"{summary([1e6 * spheres / o * (1 / allowed - 1 / 2) for o in one_rates])}")
+        print(line)
 # The targets, held to the medians of the per-round ratios (a single round on a shared machine can land on
 # either side of them).
 if threads[0] == "1" and "2" in round_medians:
