@@ -16,6 +16,7 @@
 
 #include "dem/member_placement.hpp"
 #include "dem/parallel.hpp"
+#include "dem/search_runs.hpp"
 #include "dem/sphere_contact.hpp"
 #include "dem/timestep.hpp"
 
@@ -1749,6 +1750,19 @@ void System::rebuild() {
     std::vector<size_t> offset(static_cast<size_t>(nthreads) + 1, 0);
     std::vector<size_t> group_offset(static_cast<size_t>(nthreads) + 1, 0);
     const double skin = skin_;
+    // The runs of bodies the threads search: those drawn from the last build's search times, else the
+    // last build's force blocks, so that a thread writes about the part of the list its force pass will
+    // walk. A re-sort of the bodies or a change in their number starts them from the blocks again.
+    if (sorts_ != sorts_before || search_runs_.size() != static_cast<size_t>(nthreads) + 1 ||
+        search_runs_.back() != nb)
+      search_runs_.clear();
+    const bool blocks_fit =
+        block_body_.size() == static_cast<size_t>(nthreads) + 1 && block_body_.back() == nb;
+    const std::vector<int> runs = !search_runs_.empty() ? search_runs_
+                                  : blocks_fit          ? block_body_
+                                                        : std::vector<int>{};
+    // Each thread's search time, kept only when every run was searched by a thread of its own.
+    std::vector<double> searched(static_cast<size_t>(nthreads), 0.0);
     // One pass per thread over a run of whole bodies: it finds their pairs, sorts each body's, carries
     // their histories over and finds their groups, so that the threads meet only to place their lists
     // one after the other. Every pair of a body starts at one of its members, and its members lie in
@@ -1758,13 +1772,13 @@ void System::rebuild() {
       // The team may have fewer threads than asked for (a region inside another team gets one): the
       // runs are cut for the threads that run, and no buffer left from an earlier build is gathered.
       const int team = omp_get_num_threads();
-      // Run k is force block k of the last build where there is one for each thread, so that a thread
-      // writes the part of the list its force pass will walk; else it starts at the first body whose
-      // members start at or after a k-th share of the members.
-      const bool by_blocks = block_body_.size() == static_cast<size_t>(team) + 1 && block_body_.back() == nb;
+      const auto search_started = std::chrono::steady_clock::now();
+      // Run k starts at body runs[k] where the runs were drawn for a team of this size (search_runs_);
+      // else it starts at the first body whose members start at or after a k-th share of the members.
+      const bool by_runs = runs.size() == static_cast<size_t>(team) + 1;
       const auto run_start = [&](int k) {
         if (k >= team) return nm;
-        if (by_blocks) return block_body_[k] < nb ? b_first_[block_body_[k]] : nm;
+        if (by_runs) return runs[k] < nb ? b_first_[runs[k]] : nm;
         const auto share = static_cast<int>(static_cast<std::int64_t>(nm) * k / team);
         const auto body = std::lower_bound(b_first_.begin(), b_first_.begin() + nb, share) - b_first_.begin();
         return body < nb ? b_first_[body] : nm;
@@ -1836,6 +1850,9 @@ void System::rebuild() {
         first = last;
       }
       out.swap(home);
+      if (by_runs && team > 1)
+        searched[t] =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - search_started).count();
 #pragma omp barrier
 #pragma omp single
       {
@@ -1905,6 +1922,7 @@ void System::rebuild() {
         group_lane_spheres_[h++] = static_cast<char>(info.lane_spheres);
       }
     });
+    search_runs_ = redraw_search_runs(runs, searched, b_first_, nm);
   }
   std::swap(pairs_, pairs_next_);
   std::swap(pair_rolling_, pair_rolling_next_);

@@ -281,6 +281,10 @@ class System {
   std::vector<std::vector<GroupInfo>> found_groups_;  // each thread's groups
   // Each thread's scratch of the neighbour search (kept for its capacity).
   std::vector<std::vector<int>> search_candidates_, search_finds_;
+  // Where each thread's run of the pair search starts at the next build (body slots; one entry per
+  // thread and the end; see dem/search_runs.hpp), empty until a build has timed the runs. The runs only
+  // decide who searches which bodies; the list is the same.
+  std::vector<int> search_runs_;
   std::vector<int> cell_of_, cell_start_, cell_sorted_;
   std::vector<int> group_start_;  // pairs [group_start_[g], group_start_[g+1]) share a body pair
   // Per group, from its first pair: the two bodies and whether they are plain spheres with a constant
