@@ -1659,14 +1659,25 @@ void System::rebuild() {
   ++rebuilds_;
   const int nm = num_members();
   const int nb = num_bodies();
-  // Cell list over the members' bounding box.
+  // Cell list over the members' bounding box. Each lane of the loop keeps minima and maxima of its own,
+  // which are exact and so combine to those of one pass in order, and no member waits on the one before
+  // it (a pass that did was 3 ns a member, a sixth of a clump heap's serial list-build time).
   double rmax = 0;
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (int m = 0; m < nm; ++m) {
-    rmax = std::max(rmax, m_radius_[m]);
-    lo = lo.cwiseMin(m_pos_[m]);
-    hi = hi.cwiseMax(m_pos_[m]);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double lo_x = kInf, lo_y = kInf, lo_z = kInf, hi_x = -kInf, hi_y = -kInf, hi_z = -kInf;
+  {
+    const double* const position = m_pos_.data()->data();  // x, y, z of each member
+    const double* const radius = m_radius_.data();
+#pragma omp simd reduction(max : rmax, hi_x, hi_y, hi_z) reduction(min : lo_x, lo_y, lo_z)
+    for (int m = 0; m < nm; ++m) {
+      const int v = 3 * m;
+      const double x = position[v], y = position[v + 1], z = position[v + 2];
+      rmax = std::max(rmax, radius[m]);
+      lo_x = std::min(lo_x, x), lo_y = std::min(lo_y, y), lo_z = std::min(lo_z, z);
+      hi_x = std::max(hi_x, x), hi_y = std::max(hi_y, y), hi_z = std::max(hi_z, z);
+    }
   }
+  const Vec3 lo(lo_x, lo_y, lo_z), hi(hi_x, hi_y, hi_z);
   // Members are stored body by body, so body(a) <= body(b) whenever a < b.
   auto key_less = [](const Pair& x, const Pair& y) {
     if (x.body_a != y.body_a) return x.body_a < y.body_a;
