@@ -1666,7 +1666,7 @@ void System::rebuild() {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   double lo_x = kInf, lo_y = kInf, lo_z = kInf, hi_x = -kInf, hi_y = -kInf, hi_z = -kInf;
   {
-    const double* const position = m_pos_.data()->data();  // x, y, z of each member
+    const double* const position = nm > 0 ? m_pos_[0].data() : nullptr;  // x, y, z of each member
     const double* const radius = m_radius_.data();
 #pragma omp simd reduction(max : rmax, hi_x, hi_y, hi_z) reduction(min : lo_x, lo_y, lo_z)
     for (int m = 0; m < nm; ++m) {
